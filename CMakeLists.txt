@@ -1,0 +1,36 @@
+# feaprep: detailed triangulated parts -> analysis-ready FE models (see docs/ and README.md).
+cmake_minimum_required(VERSION 3.25)
+project(feaprep VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# The per-candidate math must give the same bits on every backend: no FMA contraction,
+# no fast-math (STYLE.md, "Kernel math written once").
+add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra)
+
+option(FEAPREP_BUILD_TESTS "Build the test suite (needs CGAL, GoogleTest)" ON)
+option(FEAPREP_BUILD_BENCH "Build the benchmarks in tests/bench (needs meshoptimizer, Google Benchmark)" ON)
+
+# CGAL ships a FindOpenMesh.cmake that shadows OpenMesh's own config (FIELD-NOTES.md).
+find_package(OpenMesh REQUIRED NO_MODULE)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
+
+add_subdirectory(common)
+add_subdirectory(kernels)
+add_subdirectory(simplify)
+add_subdirectory(fea)
+add_subdirectory(loop)
+
+if(FEAPREP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,115 @@
+// cpu_backend.cpp: the CPU reference backend. The loops here are the host-side twins of the
+// __kernel wrappers: load a candidate into private arrays, call collapse_math.h, store.
+#include <omp.h>
+
+#include "kernels/backend.h"
+
+namespace feaprep::kernels {
+namespace {
+
+void load_ring(int n, const double* ring, real3* out) {
+  for (int k = 0; k < n; ++k) out[k] = v_make(ring[3 * k], ring[3 * k + 1], ring[3 * k + 2]);
+}
+
+bool all_zones_hit(int n, int open, const real3* ring, int j, int n_zones, const double* zones,
+                   int* zone_face) {
+  for (int z = 0; z < n_zones; ++z) {
+    const double* s = zones + 4 * z;
+    int k = fp_zone_face(n, open, ring, j, v_make(s[0], s[1], s[2]), s[3]);
+    if (zone_face) zone_face[z] = k;
+    if (k < 0) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+CandidateResult evaluate_candidate(int n, bool open_ring, std::uint32_t allowed, const double* vp,
+                                   const double* ring_in, int n_zones, const double* zones,
+                                   const EvalOptions& options, int* zone_face) {
+  real3 ring[FEAPREP_MAX_VALENCE];
+  real master[FEAPREP_MAX_VALENCE];
+  load_ring(n, ring_in, ring);
+  const int open = open_ring ? 1 : 0;
+  real3 v = v_make(vp[0], vp[1], vp[2]);
+
+  // 1. master values and the sharpest allowed edges (paper 5.4)
+  fp_master_values(n, open, v, ring, master);
+  int slots[FEAPREP_EDGES_TRIED];
+  int count = fp_pick_edges(n, master, allowed, slots);
+
+  // 2. volume variation and flip test per edge, ranked by |dV|
+  real dvol[FEAPREP_EDGES_TRIED];
+  int flip_ok[FEAPREP_EDGES_TRIED];
+  for (int e = 0; e < count; ++e) {
+    dvol[e] = fp_edge_volume(n, open, v, ring, slots[e]);
+    flip_ok[e] = fp_edge_flip_ok(n, open, v, ring, slots[e], options.cos_max_flip,
+                                 options.min_area_ratio);
+  }
+  int order[FEAPREP_EDGES_TRIED];
+  int ranked = fp_rank_edges(count, dvol, flip_ok, order);
+
+  // 3. zone tests (paper 5.5) on each ranked edge; the first that keeps every zone wins
+  CandidateResult r;
+  r.n_edges = ranked;
+  for (int m = 0; m < ranked; ++m) {
+    r.slot[m] = slots[order[m]];
+    r.dvol[m] = dvol[order[m]];
+    bool first_choice = r.chosen < 0;
+    bool ok = all_zones_hit(n, open, ring, r.slot[m], n_zones, zones, first_choice ? zone_face : nullptr);
+    r.zones_ok[m] = ok ? 1 : 0;
+    if (ok && first_choice) r.chosen = m;
+  }
+  if (r.chosen < 0 && zone_face)
+    for (int z = 0; z < n_zones; ++z) zone_face[z] = -1;
+  return r;
+}
+
+bool zone_faces_for(int n, bool open, const double* ring_in, int dest_slot, int n_zones,
+                    const double* zones, int* zone_face) {
+  real3 ring[FEAPREP_MAX_VALENCE];
+  load_ring(n, ring_in, ring);
+  return all_zones_hit(n, open ? 1 : 0, ring, dest_slot, n_zones, zones, zone_face);
+}
+
+namespace {
+
+class CpuBackend final : public Backend {
+ public:
+  explicit CpuBackend(int threads) : threads_(threads > 0 ? threads : omp_get_max_threads()) {}
+
+  void evaluate(const std::vector<CandidateRow>& rows, const EvalOptions& options,
+                std::vector<RowResult>* results) override {
+    results->resize(rows.size());
+    for (size_t i = 0; i < rows.size(); ++i) {
+      const CandidateRow& row = rows[i];
+      RowResult& out = (*results)[i];
+      const int count = row.size(), n = row.valence;
+      out.candidate.assign(count, CandidateResult{});
+      out.zone_face.assign(row.zones.size() / 4, -1);
+      // Each candidate is independent (independent set): a static schedule keeps it simple
+      // and the results do not depend on the thread count.
+#pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
+      for (int c = 0; c < count; ++c) {
+        const int z0 = row.zone_begin[c];
+        out.candidate[c] = evaluate_candidate(
+            n, row.open[c] != 0, row.allowed[c], &row.position[3 * c],
+            &row.ring[3 * static_cast<size_t>(n) * c], row.zone_count(c), &row.zones[4 * z0],
+            options, &out.zone_face[z0]);
+      }
+    }
+  }
+  std::string name() const override { return "cpu"; }
+  int threads_used() const override { return threads_; }
+
+ private:
+  int threads_;
+};
+
+}  // namespace
+
+std::unique_ptr<Backend> make_cpu_backend(int threads) {
+  return std::make_unique<CpuBackend>(threads);
+}
+
+}  // namespace feaprep::kernels

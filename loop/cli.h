@@ -1,0 +1,18 @@
+// cli.h: the `feaprep` subcommands. Each adds itself to the CLI11 app and returns the
+// callback main runs when it was chosen.
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace feaprep {
+
+// Parses "1.3%" (a fraction of some reference: 0.013, *relative = true) or "0.05" (a plain
+// number, *relative = false). Throws CLI::ValidationError naming the option.
+double parse_amount(const std::string& option, const std::string& text, bool* relative);
+
+std::function<int()> add_simplify_command(CLI::App& app);
+
+}  // namespace feaprep

@@ -1,0 +1,37 @@
+// main.cpp: the feaprep command line. Errors in a stage are caught once here and printed as
+// "stage: file: element N: reason"; exit codes: 0 success, 1 a stage failed (bad input,
+// invalid data, a write error), 2 the command line itself is wrong.
+#include <cstdio>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "common/error.h"
+#include "loop/cli.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "feaprep: turns detailed triangulated parts into analysis-ready FE models.\n"
+      "Start with `feaprep simplify --help`. Commands for meshing (mesh), solving (solve) and\n"
+      "the adaptive loop (run) will follow.",
+      "feaprep"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "feaprep 0.1.0");
+  auto run_simplify = feaprep::add_simplify_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  try {
+    if (app.got_subcommand("simplify")) return run_simplify();
+  } catch (const feaprep::Error& e) {
+    std::cerr << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "feaprep: " << e.what() << "\n";
+    return 1;
+  }
+  return 2;
+}

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages feaprep needs (only those missing) and builds it with CMake
+# into build/ (override with BUILD_DIR). Called by example.sh and test.sh; safe to re-run.
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${BUILD_DIR:-$here/build}"
+
+packages=(
+  build-essential cmake pkg-config
+  libopenmesh-dev        # surface mesh, readers and writers
+  libvtk9-dev            # .vtp/.vtu output for ParaView; vtkDecimatePro in the benchmark
+  libcli11-dev           # command line
+  nlohmann-json3-dev     # --json summaries
+  libgtest-dev libbenchmark-dev  # tests and benchmarks
+  libcgal-dev            # independent checker in the tests (self-intersection, distances)
+  libmeshoptimizer-dev   # benchmark peer
+  python3                # small helper scripts of the test suite
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "setup: installing ${missing[*]}"
+  sudo_cmd=""
+  [ "$(id -u)" -ne 0 ] && sudo_cmd="sudo"
+  $sudo_cmd apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$build" -j"$(nproc)"

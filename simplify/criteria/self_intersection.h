@@ -1,0 +1,85 @@
+// self_intersection.h: would the new faces of a vertex removal cut the surface? (issue 2,
+// "a self-intersection test of the new faces against nearby faces"). Nearby faces come from a
+// uniform grid built once per pass; faces changed during the pass are added to per-cell
+// overflow lists, so every query sees the current surface. The test is conservative: faces
+// closer than a small tolerance count as intersecting, so the exact check in the tests
+// (CGAL) never finds what this one let through. Thin walls closer than twice the zone radius
+// are exactly where it fires.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "simplify/mesh.h"
+
+namespace feaprep {
+
+using Vec3 = OpenMesh::Vec3d;
+
+// A triangle by vertex ids (to recognise shared corners) and positions.
+struct TriRef {
+  int v[3];
+  Vec3 p[3];
+};
+
+// True when triangles a and b meet anywhere other than in the corners or the edge they
+// share; "meet" includes coming closer than eps (no shared corners), or folding onto each
+// other within a tiny angle (shared edge or corner).
+bool triangles_conflict(const TriRef& a, const TriRef& b, double eps);
+
+class FaceGrid {
+ public:
+  // Indexes every live face of m in cells of about `cell` (enlarged so that the grid has at
+  // most about max_cells cells).
+  void build(const Mesh& m, double cell, long max_cells);
+  // Makes f findable at its current position (after a collapse changed it, or a new face).
+  void add(const Mesh& m, Mesh::FaceHandle f);
+  // Calls fn(face_idx) once for every indexed face whose cells overlap [lo, hi]; the face may
+  // be dead or stale, so fn checks it.
+  template <class Fn>
+  void for_each_near(const Vec3& lo, const Vec3& hi, Fn&& fn);
+
+ private:
+  void cell_range(const Vec3& lo, const Vec3& hi, int* c0, int* c1) const;
+  long cell_index(int x, int y, int z) const { return (static_cast<long>(z) * dim_[1] + y) * dim_[0] + x; }
+  Vec3 origin_;
+  double inv_cell_ = 1;
+  int dim_[3] = {1, 1, 1};
+  std::vector<int> start_, items_;         // static CSR: faces per cell at build time
+  std::vector<int> head_;                  // overflow: first node per cell, -1 = none
+  std::vector<std::array<int, 2>> nodes_;  // overflow nodes: {face, next}
+  std::vector<std::uint32_t> stamp_;       // per face: last query that saw it
+  std::uint32_t query_ = 0;
+};
+
+template <class Fn>
+void FaceGrid::for_each_near(const Vec3& lo, const Vec3& hi, Fn&& fn) {
+  int c0[3], c1[3];
+  cell_range(lo, hi, c0, c1);
+  ++query_;
+  if (query_ == 0) {
+    std::fill(stamp_.begin(), stamp_.end(), 0u);
+    query_ = 1;
+  }
+  auto visit = [&](int f) {
+    if (f >= static_cast<int>(stamp_.size())) stamp_.resize(f + 1024, 0u);
+    if (stamp_[f] == query_) return;
+    stamp_[f] = query_;
+    fn(f);
+  };
+  for (int z = c0[2]; z <= c1[2]; ++z)
+    for (int y = c0[1]; y <= c1[1]; ++y)
+      for (int x = c0[0]; x <= c1[0]; ++x) {
+        const long c = cell_index(x, y, z);
+        for (int i = start_[c]; i < start_[c + 1]; ++i) visit(items_[i]);
+        for (int n = head_[c]; n >= 0; n = nodes_[n][1]) visit(nodes_[n][0]);
+      }
+}
+
+// Do the new triangles (vertex ids into m) cut any live face of m other than those in
+// `replaced` (the faces they replace), or each other?
+bool new_faces_intersect(const Mesh& m, FaceGrid& grid, const std::vector<TriRef>& fresh,
+                         const Mesh::FaceHandle* replaced, int n_replaced, double eps);
+
+}  // namespace feaprep

@@ -1,0 +1,33 @@
+// curvature.h: the per-pass vertex survey: discrete curvature (to sort candidates flattest
+// first, paper 4.1) and whether a vertex may be removed at all (valence, surface boundary,
+// region boundary). Both come from one walk around each vertex's 1-ring.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "simplify/mesh.h"
+
+namespace feaprep {
+
+// Outgoing half-edges of v in counter-clockwise order, h_k: v -> u_k, with face(h_k) the ring
+// face f_k = (v, u_k, u_{k+1}). For a boundary vertex h_0's opposite is a boundary half-edge
+// and the last one, v -> u_{n-1}, has no face. Returns the valence, or -1 when it exceeds max.
+int ring_halfedges(const Mesh& m, Mesh::VertexHandle v, Mesh::HalfedgeHandle* out, int max);
+
+struct VertexSurvey {
+  std::vector<double> curvature;      // per vertex idx; see survey_vertices
+  std::vector<std::uint32_t> allowed; // per vertex idx: bit k = collapse into u_k allowed; 0 = locked
+};
+
+// Curvature of v: sum over its ring edges of (1 - cos theta_e), theta_e the angle between the
+// normals of the edge's two faces: 0 on a plane, about 1 per right-angle edge. A vertex is
+// locked (allowed = 0) when deleted, of valence < 3 or > FEAPREP_MAX_VALENCE, on a surface
+// boundary without collapse_boundary (with it, it may move only along the boundary), at a
+// meeting of more than two regions or a surface boundary meeting a region boundary. On a
+// boundary between two regions it may only collapse along that boundary. face_normal holds
+// the unit normal of every live face (by idx).
+void survey_vertices(const Surface& s, const std::vector<OpenMesh::Vec3d>& face_normal,
+                     bool collapse_boundary, int threads, VertexSurvey* out);
+
+}  // namespace feaprep

@@ -1,0 +1,46 @@
+// error_zones.cpp: zone bookkeeping (error_zones.h).
+#include "simplify/error_zones.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "kernels/collapse_math.h"
+
+namespace feaprep {
+
+void ErrorZones::init(const Surface& s, const std::vector<double>& radii) {
+  radius = radii;
+  center.assign(radii.size(), OpenMesh::Vec3d(0, 0, 0));
+  face.assign(radii.size(), -1);
+  for (auto v : s.mesh.vertices()) center[s.mesh.property(s.original_vertex, v)] = s.mesh.point(v);
+}
+
+void ErrorZones::index_by_face(long n_faces) {
+  start.assign(n_faces + 1, 0);
+  for (int f : face)
+    if (f >= 0) ++start[f + 1];
+  for (long f = 0; f < n_faces; ++f) start[f + 1] += start[f];
+  items.resize(start[n_faces]);
+  std::vector<int> fill(start.begin(), start.end() - 1);
+  for (int z = 0; z < static_cast<int>(face.size()); ++z)
+    if (face[z] >= 0) items[fill[face[z]]++] = z;
+}
+
+double max_zone_use(const Mesh& m, const ErrorZones& zones) {
+  double worst = 0;
+  for (size_t z = 0; z < zones.face.size(); ++z) {
+    if (zones.face[z] < 0) continue;
+    real3 t[3];
+    int k = 0;
+    for (auto v : m.fv_range(Mesh::FaceHandle(zones.face[z]))) {
+      const auto& p = m.point(v);
+      t[k++] = v_make(p[0], p[1], p[2]);
+    }
+    const auto& c = zones.center[z];
+    const double d2 = fp_point_triangle_dist2(v_make(c[0], c[1], c[2]), t[0], t[1], t[2]);
+    worst = std::max(worst, std::sqrt(d2) / zones.radius[z]);
+  }
+  return worst;
+}
+
+}  // namespace feaprep

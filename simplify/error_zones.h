@@ -1,0 +1,36 @@
+// error_zones.h: one sphere per original vertex i, centred at its original position with
+// radius r_i (paper 4.4). A zone is inactive while its vertex is in the surface (distance
+// 0); when the vertex is removed the zone becomes active and is assigned to a face it
+// intersects. Every removal must leave each zone of the affected faces touching one of
+// the new faces, which is reassigned; so at every moment every original vertex is within r_i
+// of its assigned face, and thus of the surface.
+#pragma once
+
+#include <vector>
+
+#include "simplify/mesh.h"
+
+namespace feaprep {
+
+struct ErrorZones {
+  std::vector<double> radius;   // per original vertex
+  std::vector<OpenMesh::Vec3d> center;    // per original vertex (its original position)
+  std::vector<int> face;        // per original vertex: assigned face idx, -1 = inactive
+
+  // Faces -> active zones, rebuilt once per pass (CSR): zones of face f are
+  // items[start[f] .. start[f+1]).
+  std::vector<int> start, items;
+
+  void init(const Surface& s, const std::vector<double>& radii);
+  void index_by_face(long n_faces);
+  int zones_on(int f, const int** first) const {
+    if (f + 1 >= static_cast<int>(start.size())) { *first = nullptr; return 0; }
+    *first = items.data() + start[f];
+    return start[f + 1] - start[f];
+  }
+};
+
+// Largest (distance from a zone's center to its assigned face) / radius, over active zones.
+double max_zone_use(const Mesh& m, const ErrorZones& zones);
+
+}  // namespace feaprep

@@ -1,0 +1,41 @@
+// mesh.h: the surface the simplifier works on: an OpenMesh triangle mesh in double precision
+// plus what every element remembers of the original part (vertex id, face id, region).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+
+namespace feaprep {
+
+struct MeshTraits : public OpenMesh::DefaultTraits {
+  using Point = OpenMesh::Vec3d;
+  using Normal = OpenMesh::Vec3d;
+  VertexAttributes(OpenMesh::Attributes::Status);
+  FaceAttributes(OpenMesh::Attributes::Status);
+  EdgeAttributes(OpenMesh::Attributes::Status);
+  HalfedgeAttributes(OpenMesh::Attributes::Status | OpenMesh::Attributes::PrevHalfedge);
+};
+using Mesh = OpenMesh::TriMesh_ArrayKernelT<MeshTraits>;
+
+// A surface with its provenance. Half-edge collapse keeps vertex positions and face
+// identities, so every simplified vertex is an original vertex and every simplified face
+// keeps the original face index it descends from; that is how regions survive.
+struct Surface {
+  Mesh mesh;
+  OpenMesh::VPropHandleT<int> original_vertex;  // index of the vertex in the input
+  OpenMesh::FPropHandleT<int> original_face;    // index of the face it descends from
+  OpenMesh::FPropHandleT<int> region;           // index into region_names; 0 = untagged
+  std::vector<std::string> region_names{""};
+
+  Surface() {
+    mesh.add_property(original_vertex, "original_vertex");
+    mesh.add_property(original_face, "original_face");
+    mesh.add_property(region, "region");
+  }
+  Surface(const Surface&) = delete;
+  Surface& operator=(const Surface&) = delete;
+};
+
+}  // namespace feaprep

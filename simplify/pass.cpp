@@ -1,0 +1,177 @@
+// pass.cpp: one simplification pass (pass.h).
+#include "common/error.h"
+#include "simplify/pass.h"
+
+#include <chrono>
+
+#include "simplify/criteria/link_condition.h"
+#include "simplify/curvature.h"
+
+namespace feaprep {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Unit normals of every live face, by idx (for curvature and master values on the CPU).
+std::vector<OpenMesh::Vec3d> unit_face_normals(const Mesh& m, int threads) {
+  const int nf = static_cast<int>(m.n_faces());
+  std::vector<OpenMesh::Vec3d> n(nf, OpenMesh::Vec3d(0, 0, 0));
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (int f = 0; f < nf; ++f) {
+    const Mesh::FaceHandle fh(f);
+    if (m.status(fh).deleted()) continue;
+    auto he = m.halfedge_handle(fh);
+    const auto& a = m.point(m.from_vertex_handle(he));
+    const auto& b = m.point(m.to_vertex_handle(he));
+    const auto& c = m.point(m.to_vertex_handle(m.next_halfedge_handle(he)));
+    OpenMesh::Vec3d v = (b - a) % (c - a);
+    const double l = v.norm();
+    n[f] = l > 0 ? v / l : v;
+  }
+  return n;
+}
+
+// Mean edge length of the live faces (grid cell size).
+double mean_edge_length(const Mesh& m) {
+  double sum = 0;
+  long count = 0;
+  for (auto e : m.edges()) {
+    sum += m.calc_edge_length(e);
+    ++count;
+  }
+  return count ? sum / count : 1.0;
+}
+
+// The new triangles of the collapse of c into u_j, as TriRefs.
+void collapse_triangles(const Mesh& m, const Candidate& c, const Mesh::HalfedgeHandle* h, int j,
+                        std::vector<TriRef>* out) {
+  out->clear();
+  const int nf = c.open ? c.n - 1 : c.n;
+  const Mesh::VertexHandle d = m.to_vertex_handle(h[j]);
+  for (int k = 0; k < nf; ++k) {
+    if (!fp_face_survives(c.n, c.open ? 1 : 0, j, k)) continue;
+    const Mesh::VertexHandle a = m.to_vertex_handle(h[k]);
+    const Mesh::VertexHandle b = m.to_vertex_handle(h[k + 1 == c.n ? 0 : k + 1]);
+    TriRef t;
+    t.v[0] = d.idx();
+    t.v[1] = a.idx();
+    t.v[2] = b.idx();
+    t.p[0] = m.point(d);
+    t.p[1] = m.point(a);
+    t.p[2] = m.point(b);
+    out->push_back(t);
+  }
+}
+
+}  // namespace
+
+PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Backend* backend) {
+  PassResult res;
+  Surface& s = *st->s;
+  Mesh& m = s.mesh;
+
+  // 1. survey, sort, independent set
+  auto t0 = Clock::now();
+  const std::vector<OpenMesh::Vec3d> normals = unit_face_normals(m, st->threads);
+  VertexSurvey survey;
+  survey_vertices(s, normals, options.collapse_boundary, st->threads, &survey);
+  const std::vector<int> chosen = greedy_independent_set(m, survey.curvature, survey.allowed);
+  res.candidates = static_cast<long>(chosen.size());
+  res.t_select = seconds_since(t0);
+
+  // 2. gather rows; index zones by face; grid for the intersection tests
+  t0 = Clock::now();
+  st->zones.index_by_face(static_cast<long>(m.n_faces()));
+  PassCandidates pc;
+  gather_candidates(s, st->zones, chosen, survey.allowed, &pc);
+  st->grid.build(m, 2.0 * mean_edge_length(m), 2 * st->live_faces + 4096);
+  res.t_gather = seconds_since(t0);
+
+  // 3. kernels
+  t0 = Clock::now();
+  std::vector<kernels::RowResult> results;
+  backend->evaluate(pc.rows, st->eval, &results);
+  res.t_kernels = seconds_since(t0);
+
+  // 4. CPU tests and apply, in order
+  t0 = Clock::now();
+  std::vector<TriRef> fresh;
+  std::vector<int> zone_slot;
+  Mesh::FaceHandle replaced[FEAPREP_MAX_VALENCE];
+  for (const Candidate& c : pc.list) {
+    if (options.target_faces > 0 && st->live_faces <= options.target_faces) {
+      res.target_reached = true;
+      break;
+    }
+    if (st->live_vertices <= 4) break;  // a tetrahedron is as simple as a closed surface gets
+    const kernels::CandidateRow& row = pc.rows[c.row];
+    const kernels::CandidateResult& r = results[c.row].candidate[c.index];
+    const Mesh::HalfedgeHandle* h = &pc.ring_he[c.he_begin];
+    const int z0 = row.zone_begin[c.index], nz = row.zone_count(c.index);
+    const int* zone_ids = &row.zone_id[z0];
+    const int nf = c.open ? c.n - 1 : c.n;
+    for (int k = 0; k < nf; ++k) replaced[k] = m.face_handle(h[k]);
+
+    int first_refusal = 0;  // 1 volume, 2 topology, 3 intersection
+    bool done = false;
+    for (int e = 0; e < r.n_edges && !done; ++e) {
+      if (!r.zones_ok[e]) continue;
+      const int j = r.slot[e];
+      int refusal = 0;
+      if (!st->volume.admits(r.dvol[e])) {
+        refusal = 1;
+      } else if (!collapse_topology_ok(m, h[j])) {
+        refusal = 2;
+      } else {
+        // a region keeps at least one face
+        for (int k = 0; k < nf && !refusal; ++k)
+          if (!fp_face_survives(c.n, c.open ? 1 : 0, j, k) &&
+              st->region_faces[m.property(s.region, replaced[k])] <= 1)
+            refusal = 2;
+      }
+      if (!refusal) {
+        collapse_triangles(m, c, h, j, &fresh);
+        if (new_faces_intersect(m, st->grid, fresh, replaced, nf, st->eps)) refusal = 3;
+      }
+      if (refusal) {
+        if (!first_refusal) first_refusal = refusal;
+        continue;
+      }
+      // zone faces: the kernel's for its choice, recomputed for a lower-ranked edge
+      const int* slots = &results[c.row].zone_face[z0];
+      if (e != r.chosen) {
+        zone_slot.resize(nz);
+        const bool ok = kernels::zone_faces_for(c.n, c.open, &row.ring[3 * static_cast<size_t>(c.n) * c.index],
+                                                j, nz, &row.zones[4 * z0], zone_slot.data());
+        FEAPREP_ASSERT(ok);
+        slots = zone_slot.data();
+      }
+      st->volume.add(r.dvol[e]);
+      apply_collapse(st, c, h, j, zone_ids, slots, nz);
+      ++res.half_edge;
+      done = true;
+    }
+    if (done) continue;
+    if (st->general_on && !c.open && c.allowed == ((c.n >= 32) ? 0xffffffffu : (1u << c.n) - 1u)) {
+      const auto tg = Clock::now();
+      const bool removed = try_general_removal(st, options, c, h, zone_ids, &row.zones[4 * z0], nz);
+      res.t_general += seconds_since(tg);
+      if (removed) {
+        ++res.general;
+        continue;
+      }
+    }
+    if (r.chosen < 0 && first_refusal == 0) ++res.rejected_kernel;
+    else if (first_refusal == 1) ++res.rejected_volume;
+    else if (first_refusal == 2) ++res.rejected_topology;
+    else if (first_refusal == 3) ++res.rejected_intersection;
+    else ++res.rejected_kernel;
+  }
+  res.t_apply = seconds_since(t0) - res.t_general;
+  return res;
+}
+
+}  // namespace feaprep

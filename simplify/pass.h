@@ -1,0 +1,83 @@
+// pass.h: one simplification pass (paper 4.1, figure 1):
+//   survey (curvature, locks) -> sort flattest first -> greedy independent set
+//   -> gather rows of equal valence -> backend kernels -> CPU tests and apply, in order.
+// The independent set makes the kernel results of different candidates independent; the
+// CPU part runs in the sorted order, so the result does not depend on the thread count.
+#pragma once
+
+#include <vector>
+
+#include "kernels/backend.h"
+#include "simplify/criteria/self_intersection.h"
+#include "simplify/criteria/volume_budget.h"
+#include "simplify/error_zones.h"
+#include "simplify/mesh.h"
+#include "simplify/simplify.h"
+
+namespace feaprep {
+
+// What lives across passes.
+struct PassState {
+  Surface* s = nullptr;
+  ErrorZones zones;
+  FaceGrid grid;
+  VolumeBudget volume;
+  std::vector<long> region_faces;  // live faces per region (a region never loses its last)
+  kernels::EvalOptions eval;
+  double eps = 0;                  // self-intersection tolerance (model units)
+  long live_faces = 0, live_vertices = 0;
+  bool general_on = false;         // general removal enabled for this pass
+  int threads = 1;
+};
+
+struct PassResult {
+  long candidates = 0;
+  long half_edge = 0, general = 0;
+  long rejected_kernel = 0, rejected_volume = 0, rejected_topology = 0, rejected_intersection = 0;
+  double t_select = 0, t_gather = 0, t_kernels = 0, t_apply = 0, t_general = 0;
+  bool target_reached = false;
+  long removed() const { return half_edge + general; }
+};
+
+PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Backend* backend);
+
+// --- pieces of a pass, each in its own file ---
+
+// A candidate of this pass: vertex, valence, ring half-edges (h_k: v -> u_k) and where its
+// data sits in the rows.
+struct Candidate {
+  Mesh::VertexHandle v;
+  int n = 0;
+  bool open = false;
+  std::uint32_t allowed = 0;
+  int he_begin = 0;  // into PassCandidates::ring_he
+  int row = -1, index = -1;
+};
+struct PassCandidates {
+  std::vector<Candidate> list;  // in processing order (flattest first)
+  std::vector<Mesh::HalfedgeHandle> ring_he;
+  std::vector<kernels::CandidateRow> rows;
+};
+
+// independent_set.cpp: greedy independent set over vertices sorted by (curvature, idx) among
+// those with allowed != 0; no two chosen vertices are 1-ring neighbours.
+std::vector<int> greedy_independent_set(const Mesh& m, const std::vector<double>& curvature,
+                                        const std::vector<std::uint32_t>& allowed);
+
+// batch.cpp: rings and zones of the chosen vertices, packed into rows of equal valence.
+void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vector<int>& chosen,
+                       const std::vector<std::uint32_t>& allowed, PassCandidates* out);
+
+// apply_collapse.cpp: collapse v into u_j; reassign its zones to the faces given by
+// zone_slot (ring slots); register the changed faces in the grid.
+void apply_collapse(PassState* st, const Candidate& c, const Mesh::HalfedgeHandle* h, int j,
+                    const int* zone_ids, const int* zone_slot, int n_zones);
+
+// general_removal.cpp: remove v (closed ring) by a re-triangulation of its hole chosen by
+// dynamic programming, under the zone, flip, topology, volume and intersection tests.
+// Returns true when v was removed.
+bool try_general_removal(PassState* st, const SimplifyOptions& options, const Candidate& c,
+                         const Mesh::HalfedgeHandle* h, const int* zone_ids, const double* zones,
+                         int n_zones);
+
+}  // namespace feaprep

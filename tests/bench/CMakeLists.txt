@@ -1,0 +1,35 @@
+# tests/bench: benchmarks (Google Benchmark), built when FEAPREP_BUILD_BENCH is ON and added
+# from tests/CMakeLists.txt. Not registered with CTest: they run minutes, on big inputs, and
+# their output is a measurement, not a verdict. tests/bench/run_bench.sh builds and runs them.
+#
+# bench_simplify: feaprep::simplify against meshoptimizer, OpenMesh's Decimater and
+# vtkDecimatePro (peers.h), with an independent CGAL zone check.
+
+find_package(benchmark REQUIRED)
+find_package(meshoptimizer REQUIRED)       # imported target meshoptimizer::meshoptimizer
+find_package(CGAL REQUIRED)                # header-only use: AABB tree, Simple_cartesian
+# The top level finds CommonCore, CommonDataModel and IOXML; vtkDecimatePro is in FiltersCore.
+find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel FiltersCore)
+if(NOT TARGET OpenMeshCore)
+  # CGAL ships a FindOpenMesh.cmake that shadows OpenMesh's own config (FIELD-NOTES.md).
+  find_package(OpenMesh REQUIRED NO_MODULE)
+endif()
+if(NOT TARGET OpenMP::OpenMP_CXX)
+  find_package(OpenMP REQUIRED)
+endif()
+
+add_executable(bench_simplify bench_simplify.cpp peers.cpp)
+target_include_directories(bench_simplify PRIVATE
+  ${CMAKE_CURRENT_SOURCE_DIR}
+  ${CMAKE_CURRENT_SOURCE_DIR}/../..)
+# Default input paths (tests/data/parts, ../shared/data) are resolved from the source root.
+get_filename_component(_feaprep_root "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
+target_compile_definitions(bench_simplify PRIVATE FEAPREP_SOURCE_DIR="${_feaprep_root}")
+target_link_libraries(bench_simplify PRIVATE
+  feaprep_simplify
+  benchmark::benchmark
+  meshoptimizer::meshoptimizer
+  OpenMeshCore OpenMeshTools
+  VTK::FiltersCore VTK::CommonDataModel VTK::CommonCore
+  CGAL::CGAL
+  OpenMP::OpenMP_CXX)

@@ -1,0 +1,257 @@
+// bench_simplify.cpp: the error-zone simplifier against its peers (peers.h) on two fixed
+// inputs, fandisk (12,946 faces) and the large bracket (1.76M faces, make_large.sh), at the
+// paper's zone of 1.3% of the bounding-box diagonal.
+//
+// One benchmark per (part, method), each one iteration repeated (median reported):
+//   <part>/ours       feaprep::simplify, CPU backend, volume criterion out of the way (100%)
+//   <part>/meshopt    meshopt_simplify
+//   <part>/openmesh   OpenMesh Decimater (fandisk only: tens of seconds there)
+//   <part>/vtk        vtkDecimatePro
+// Timed: the simplification call only. Reading the part (once per file, cached), building
+// the method's own input structure (feaprep::build_surface, OpenMesh's TriMesh,
+// vtkPolyData, float arrays) and the zone check happen outside the timed loop.
+//
+// Counters, every method: faces_in, faces_out, vertices_out, outside_zone (original
+// vertices farther than the zone from the result, CGAL AABB tree, peers.h) and
+// max_zone_ratio (largest distance / zone). Ours adds passes, threads_used, max_zone_use
+// (its own bookkeeping, to compare with max_zone_ratio) and the phase times t_select,
+// t_gather, t_kernels, t_apply, t_general, t_total (seconds).
+//
+// Inputs: FEAPREP_FANDISK, else tests/data/parts/fandisk.obj, else ../shared/data/fandisk.obj;
+// FEAPREP_LARGE_PART, else ../shared/data/bracket_large.stl (paths relative to the source
+// root). A missing part is skipped with a message. FEAPREP_BENCH_REPS overrides the
+// repetitions, FEAPREP_BENCH_THREADS our thread count (0 = all hardware threads).
+// tests/bench/run_bench.sh builds, runs and tabulates (bench_table.py).
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "kernels/backend.h"
+#include "peers.h"
+#include "simplify/mesh_io.h"
+#include "simplify/simplify.h"
+#include "simplify/validate.h"
+
+#ifndef FEAPREP_SOURCE_DIR
+#define FEAPREP_SOURCE_DIR "."
+#endif
+
+namespace {
+
+namespace fs = std::filesystem;
+using feaprep::bench::Peer;
+
+constexpr double kZone = 0.013;  // fraction of the bounding-box diagonal (the paper's 1.3%)
+
+int env_int(const char* name, int fallback) {
+  const char* v = std::getenv(name);
+  return (v && *v) ? std::atoi(v) : fallback;
+}
+
+// The first existing path of: $env, then each candidate under the source root.
+std::string find_part(const char* env, const std::vector<std::string>& candidates,
+                      std::string* looked) {
+  if (const char* v = std::getenv(env); v && *v) {
+    *looked = std::string(v) + " (" + env + ")";
+    return fs::exists(v) ? std::string(v) : std::string();
+  }
+  *looked = "";
+  for (const auto& c : candidates) {
+    const fs::path p = fs::path(FEAPREP_SOURCE_DIR) / c;
+    *looked += (looked->empty() ? "" : ", ") + p.lexically_normal().string();
+    if (fs::exists(p)) return p.lexically_normal().string();
+  }
+  return {};
+}
+
+// A part read and validated once per process: reading the 85 MB STL takes seconds and must
+// stay out of every timing.
+struct Part {
+  std::string path;
+  feaprep::TriangleSoup soup;
+  feaprep::ValidationReport report;
+  double zone = 0;  // absolute: kZone times the diagonal of the referenced vertices
+};
+
+const Part& load_part(const std::string& path) {
+  static std::map<std::string, std::unique_ptr<Part>> cache;
+  auto& slot = cache[path];
+  if (!slot) {
+    auto p = std::make_unique<Part>();
+    p->path = path;
+    p->soup = feaprep::read_soup(path);
+    p->report = feaprep::validate_soup(p->soup, path);
+    const double diag = feaprep::bench::bbox_diagonal(p->soup);
+    p->zone = kZone * diag;
+    if (std::abs(diag - p->report.bbox_diagonal) > 1e-9 * diag)
+      std::fprintf(stderr,
+                   "bench_simplify: %s: bounding-box diagonal %.17g (validate_soup) differs "
+                   "from %.17g (peers.h); the zone check uses the latter\n",
+                   path.c_str(), p->report.bbox_diagonal, diag);
+    slot = std::move(p);
+  }
+  return *slot;
+}
+
+// The live part of a simplified surface as a soup (positions and faces only).
+feaprep::TriangleSoup surface_soup(const feaprep::Surface& s) {
+  feaprep::TriangleSoup out;
+  const auto& m = s.mesh;
+  std::vector<int> index(m.n_vertices(), -1);
+  for (auto v : m.vertices()) {
+    if (m.status(v).deleted()) continue;
+    index[static_cast<std::size_t>(v.idx())] = static_cast<int>(out.points.size());
+    const auto& p = m.point(v);
+    out.points.push_back({p[0], p[1], p[2]});
+  }
+  for (auto f : m.faces()) {
+    if (m.status(f).deleted()) continue;
+    std::array<int, 3> t{};
+    int k = 0;
+    for (auto v : m.fv_range(f))
+      if (k < 3) t[k++] = index[static_cast<std::size_t>(v.idx())];
+    out.faces.push_back(t);
+  }
+  return out;
+}
+
+void set_zone_counters(benchmark::State& state, const Part& part,
+                       const feaprep::TriangleSoup& result) {
+  const auto z = feaprep::bench::count_outside_zone(part.soup, result, part.zone);
+  state.counters["faces_in"] = static_cast<double>(part.soup.faces.size());
+  state.counters["faces_out"] = static_cast<double>(result.faces.size());
+  state.counters["vertices_out"] = static_cast<double>(result.points.size());
+  state.counters["outside_zone"] = static_cast<double>(z.outside);
+  state.counters["max_zone_ratio"] = z.max_ratio;
+  if (z.degenerate_faces > 0)
+    state.counters["degenerate_faces"] = static_cast<double>(z.degenerate_faces);
+}
+
+// Exceptions become a skipped benchmark; SkipWithError keeps a pointer in some versions,
+// so the message lives here.
+void skip(benchmark::State& state, const std::string& why) {
+  static std::vector<std::unique_ptr<std::string>> messages;
+  messages.push_back(std::make_unique<std::string>(why));
+  state.SkipWithError(messages.back()->c_str());
+}
+
+void bm_ours(benchmark::State& state, std::string path) {
+  try {
+    const Part& part = load_part(path);
+    feaprep::SimplifyOptions o;
+    o.zone = kZone;
+    o.zone_relative = true;
+    o.volume_tol = 1.0;  // 100%: the volume criterion out of the way, as the peers have none
+    o.threads = env_int("FEAPREP_BENCH_THREADS", 0);
+    const auto radii = feaprep::resolve_radii(
+        o, part.report.vertices - part.report.unreferenced_vertices, part.report.bbox_diagonal);
+    auto backend = feaprep::kernels::make_cpu_backend(o.threads);
+    feaprep::Surface s;
+    feaprep::build_surface(part.soup, &s);  // fresh per repetition: simplify works in place
+
+    feaprep::SimplifySummary sum;
+    for (auto _ : state) sum = feaprep::simplify(&s, radii, o, backend.get());
+
+    set_zone_counters(state, part, surface_soup(s));
+    state.counters["passes"] = sum.passes;
+    state.counters["threads_used"] = sum.threads_used;
+    state.counters["max_zone_use"] = sum.max_zone_use;
+    state.counters["t_select"] = sum.t_select;
+    state.counters["t_gather"] = sum.t_gather;
+    state.counters["t_kernels"] = sum.t_kernels;
+    state.counters["t_apply"] = sum.t_apply;
+    state.counters["t_general"] = sum.t_general;
+    state.counters["t_total"] = sum.t_total;
+    if (sum.faces_out != static_cast<long>(state.counters["faces_out"]))
+      skip(state, "ours: summary faces_out " + std::to_string(sum.faces_out) +
+                      " differs from the surface's " +
+                      std::to_string(static_cast<long>(state.counters["faces_out"])));
+  } catch (const std::exception& e) {
+    skip(state, std::string("ours: ") + e.what());
+  }
+}
+
+void bm_peer(benchmark::State& state, std::string path,
+             std::function<std::unique_ptr<Peer>()> make) {
+  try {
+    const Part& part = load_part(path);
+    auto peer = make();
+    peer->prepare(part.soup);
+    for (auto _ : state) peer->run(part.zone);
+    set_zone_counters(state, part, peer->result());
+    if (peer->reported_error() >= 0)
+      state.counters["reported_error_ratio"] = peer->reported_error() / part.zone;
+  } catch (const std::exception& e) {
+    skip(state, e.what());
+  }
+}
+
+void add(const std::string& name, int reps, std::function<void(benchmark::State&)> fn) {
+  benchmark::RegisterBenchmark(name.c_str(), [fn](benchmark::State& st) { fn(st); })
+      ->Iterations(1)
+      ->Repetitions(env_int("FEAPREP_BENCH_REPS", reps))
+      ->ReportAggregatesOnly(true)
+      ->UseRealTime()
+      ->Unit(benchmark::kMillisecond);
+}
+
+void register_part(const std::string& label, const std::string& path, bool with_openmesh,
+                   int reps, int slow_reps) {
+  add(label + "/ours", reps, [path](benchmark::State& st) { bm_ours(st, path); });
+  add(label + "/meshopt", reps, [path](benchmark::State& st) {
+    bm_peer(st, path, feaprep::bench::make_meshopt_peer);
+  });
+  if (with_openmesh)
+    add(label + "/openmesh", slow_reps, [path](benchmark::State& st) {
+      bm_peer(st, path, feaprep::bench::make_openmesh_peer);
+    });
+  add(label + "/vtk", slow_reps, [path](benchmark::State& st) {
+    bm_peer(st, path, feaprep::bench::make_vtk_peer);
+  });
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+
+  std::string looked;
+  const std::string fandisk = find_part(
+      "FEAPREP_FANDISK", {"tests/data/parts/fandisk.obj", "../shared/data/fandisk.obj"}, &looked);
+  if (fandisk.empty())
+    std::fprintf(stderr, "bench_simplify: fandisk not found (looked at %s): skipped\n",
+                 looked.c_str());
+  const std::string large =
+      find_part("FEAPREP_LARGE_PART", {"../shared/data/bracket_large.stl"}, &looked);
+  if (large.empty())
+    std::fprintf(stderr,
+                 "bench_simplify: large part not found (looked at %s): skipped. Make it with "
+                 "../shared/data/make_large.sh OUT.stl (gmsh, about 3 min) and set "
+                 "FEAPREP_LARGE_PART=OUT.stl, or use tests/bench/run_bench.sh\n",
+                 looked.c_str());
+
+  benchmark::AddCustomContext("zone", "1.3% of the bounding-box diagonal");
+  benchmark::AddCustomContext("fandisk", fandisk.empty() ? "absent" : fandisk);
+  benchmark::AddCustomContext("large", large.empty() ? "absent" : large);
+  benchmark::AddCustomContext("ours_threads",
+                              std::to_string(env_int("FEAPREP_BENCH_THREADS", 0)) + " (0 = all)");
+
+  // Fast methods 5 repetitions, the slow ones (OpenMesh ~20-30 s, vtk ~13-19 s on the large
+  // part) 3.
+  if (!fandisk.empty()) register_part("fandisk", fandisk, /*with_openmesh=*/true, 5, 3);
+  if (!large.empty()) register_part("large", large, /*with_openmesh=*/false, 3, 3);
+
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

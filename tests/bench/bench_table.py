@@ -1,0 +1,108 @@
+#!/usr/bin/env python3
+"""bench_table.py: side-by-side table from bench_simplify's --benchmark_format=json output.
+
+    bench_table.py RESULTS.json [--markdown]
+
+One row per (part, method) from the median aggregate: wall time, faces out, original vertices
+outside the zone, largest distance / zone, and the wall time divided by that of meshoptimizer
+and of vtkDecimatePro on the same part (x 1.00 = as fast; above 1 = slower). A second table
+gives our phase times (seconds, medians). Skipped benchmarks are listed with their message.
+"""
+import json
+import sys
+
+METHOD_ORDER = ["ours", "meshopt", "openmesh", "vtk"]
+METHOD_NAME = {
+    "ours": "feaprep (ours)",
+    "meshopt": "meshoptimizer meshopt_simplify",
+    "openmesh": "OpenMesh Decimater (Quadric+Hausdorff+NormalFlipping)",
+    "vtk": "vtkDecimatePro",
+}
+PHASES = ["t_select", "t_gather", "t_kernels", "t_apply", "t_general", "t_total"]
+
+
+def to_seconds(value, unit):
+    return value * {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}[unit]
+
+
+def fmt_time(s):
+    return f"{s:.3f} s" if s >= 1 else f"{s * 1e3:.1f} ms"
+
+
+def load(path):
+    with open(path) as f:
+        data = json.load(f)
+    rows, errors = {}, []
+    for b in data.get("benchmarks", []):
+        part, method = b["run_name"].split("/")[:2]
+        if b.get("error_occurred"):
+            errors.append((part, method, b.get("error_message", "")))
+            continue
+        # Median aggregate; a single repetition (--benchmark_repetitions=1 via
+        # FEAPREP_BENCH_REPS=1) reports the iteration itself.
+        if b.get("run_type") == "aggregate" and b.get("aggregate_name") != "median":
+            continue
+        r = dict(b)
+        r["wall_s"] = to_seconds(b["real_time"], b.get("time_unit", "ns"))
+        rows[(part, method)] = r
+    return data.get("context", {}), rows, errors
+
+
+def table(context, rows, errors, markdown):
+    out = []
+    parts = []
+    for part, _ in rows:
+        if part not in parts:
+            parts.append(part)
+    head = ["part", "method", "wall (median)", "faces out", "outside zone", "max dist/zone",
+            "/ meshopt", "/ vtk"]
+    body = []
+    for part in parts:
+        ref = {m: rows.get((part, m), {}).get("wall_s") for m in ("meshopt", "vtk")}
+        for m in METHOD_ORDER:
+            r = rows.get((part, m))
+            if r is None:
+                continue
+            ratios = [f"x {r['wall_s'] / ref[k]:.2f}" if ref[k] else "-" for k in ("meshopt", "vtk")]
+            body.append([part, METHOD_NAME.get(m, m), fmt_time(r["wall_s"]),
+                         f"{int(round(r.get('faces_out', -1))):,}",
+                         f"{int(round(r.get('outside_zone', -1))):,}",
+                         f"{r.get('max_zone_ratio', float('nan')):.3f}"] + ratios)
+    out += render(head, body, markdown)
+
+    ours = [(p, rows[(p, "ours")]) for p in parts if (p, "ours") in rows]
+    if ours:
+        out.append("")
+        head2 = ["part", "passes", "threads"] + PHASES + ["max_zone_use (own)"]
+        body2 = [[p, f"{int(round(r.get('passes', -1)))}", f"{int(round(r.get('threads_used', -1)))}"]
+                 + [f"{r.get(k, float('nan')):.4f}" for k in PHASES]
+                 + [f"{r.get('max_zone_use', float('nan')):.3f}"] for p, r in ours]
+        out += render(head2, body2, markdown)
+    if errors:
+        out.append("")
+        for part, m, msg in errors:
+            out.append(f"skipped {part}/{m}: {msg}")
+    return out
+
+
+def render(head, body, markdown):
+    if markdown:
+        lines = ["| " + " | ".join(head) + " |", "|" + "|".join(" --- " for _ in head) + "|"]
+        lines += ["| " + " | ".join(row) + " |" for row in body]
+        return lines
+    width = [max(len(x) for x in col) for col in zip(head, *body)]
+    line = lambda row: "  ".join(x.ljust(w) for x, w in zip(row, width)).rstrip()
+    return [line(head), line(["-" * w for w in width])] + [line(row) for row in body]
+
+
+def main(argv):
+    if len(argv) < 2:
+        print(__doc__, file=sys.stderr)
+        return 2
+    context, rows, errors = load(argv[1])
+    print("\n".join(table(context, rows, errors, "--markdown" in argv[2:])))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))

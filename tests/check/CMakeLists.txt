@@ -1,0 +1,22 @@
+# feaprep_check: independent CGAL-only verifier of a simplified surface (see cgal_check.cpp).
+# Links nothing from feaprep and nothing from OpenMesh, on purpose. Included from
+# tests/CMakeLists.txt; the caller must already have done find_package(nlohmann_json).
+# (CGAL ships a FindOpenMesh.cmake that would shadow OpenMesh's config; the top level finds
+# OpenMesh with NO_MODULE before this, so finding CGAL here is harmless.)
+find_package(CGAL REQUIRED)
+
+add_executable(feaprep_check cgal_check.cpp)
+target_compile_features(feaprep_check PRIVATE cxx_std_20)
+target_link_libraries(feaprep_check PRIVATE CGAL::CGAL nlohmann_json::nlohmann_json)
+
+# Self-checks: every shipped part, compared with itself, passes with a zero zone.
+set(_feaprep_check_parts
+  ${CMAKE_CURRENT_SOURCE_DIR}/../data/parts/fandisk.obj
+  ${CMAKE_CURRENT_SOURCE_DIR}/../data/parts/anc101.off
+  ${CMAKE_CURRENT_SOURCE_DIR}/../data/parts/rocker-arm.obj
+  ${CMAKE_CURRENT_SOURCE_DIR}/../../examples/bracket/bracket_20k.stl)
+foreach(_part IN LISTS _feaprep_check_parts)
+  get_filename_component(_name ${_part} NAME_WE)
+  add_test(NAME feaprep_check.identity.${_name}
+           COMMAND feaprep_check --original ${_part} --simplified ${_part} --zone 0 --volume-tol 0)
+endforeach()
