@@ -28,6 +28,7 @@
 
 #include "common/atomic_file.h"
 #include "common/error.h"
+#include "simplify/text_prescan.h"
 
 namespace feaprep {
 namespace {
@@ -242,6 +243,7 @@ TriangleSoup read_soup(const std::string& path) {
   if (ext == ".stl") check_stl(path, size);
   if (ext == ".off") check_off(path);
   if (ext == ".ply") check_ply(path);
+  prescan_text_mesh(path);
 
   TriangleSoup soup;
   SoupImporter importer(&soup);

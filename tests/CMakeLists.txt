@@ -1,4 +1,35 @@
 # Tests (GoogleTest, CTest labels: unit, property, regression, slow) and benchmarks.
 find_package(GTest REQUIRED)
 include(GoogleTest)
+
 add_subdirectory(check)
+add_subdirectory(bad_input)
+
+# Where the optional extra parts live (../shared/data beside the checkout); tests skip
+# cleanly when it is absent.
+set(FEAPREP_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Extra test parts")
+
+# Unit tests of the library, one file per source file.
+add_executable(unit_tests
+  kernels/collapse_math_test.cpp
+  simplify/self_intersection_test.cpp
+  simplify/validate_test.cpp
+  simplify/simplify_test.cpp)
+target_include_directories(unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(unit_tests PRIVATE feaprep_simplify GTest::gtest_main)
+target_compile_definitions(unit_tests PRIVATE FEAPREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(unit_tests PROPERTIES LABELS unit TIMEOUT 120)
+
+# Property tests: the invariants of every output, checked by feaprep_check (CGAL).
+add_executable(invariants_test simplify/invariants_test.cpp)
+target_include_directories(invariants_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(invariants_test PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(invariants_test PRIVATE
+  FEAPREP_EXE="$<TARGET_FILE:feaprep>" FEAPREP_CHECK="$<TARGET_FILE:feaprep_check>"
+  FEAPREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FEAPREP_SHARED_DATA="${FEAPREP_SHARED_DATA}")
+add_dependencies(invariants_test feaprep feaprep_check)
+gtest_discover_tests(invariants_test PROPERTIES LABELS property TIMEOUT 600)
+
+if(FEAPREP_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()

@@ -32,8 +32,15 @@ fi
 
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DFEAPREP_BUILD_TESTS=ON \
   -DFEAPREP_BUILD_BENCH=ON >/dev/null
+targets="$(cmake --build "$build" --target help)"
+if ! grep -qw bench_simplify <<<"$targets"; then
+  echo "run_bench.sh: no bench_simplify target in $build: tests/CMakeLists.txt must" \
+    "add_subdirectory(bench) when FEAPREP_BUILD_BENCH is ON" >&2
+  exit 1
+fi
 cmake --build "$build" --target bench_simplify -j "$jobs"
-exe="$(find "$build" -name bench_simplify -type f -perm -u+x | head -n 1)"
+exe="$build/tests/bench/bench_simplify"
+[[ -x "$exe" ]] || exe="$(find "$build" -name bench_simplify -type f -perm -u+x | head -n 1)"
 [[ -n "$exe" ]] || { echo "run_bench.sh: bench_simplify not built" >&2; exit 1; }
 
 # The large part: given, stored, or made once into the build tree.

@@ -1,0 +1,136 @@
+// collapse_math_test: the per-candidate math on tiny rings drawn below, exact answers.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "kernels/backend.h"
+#include "kernels/collapse_math.h"
+
+namespace {
+
+real3 P(double x, double y, double z) { return v_make(x, y, z); }
+
+//  A flat hexagon around v = (0,0,0) in the plane z = 0, counter-clockwise seen from +z:
+//        u2   u1
+//      u3   v   u0
+//        u4   u5
+void hexagon(real3* ring) {
+  for (int k = 0; k < 6; ++k) ring[k] = P(std::cos(k * M_PI / 3), std::sin(k * M_PI / 3), 0);
+}
+
+TEST(CollapseMath, FlatRingHasNoSharpEdgeAndNoVolumeChange) {
+  real3 ring[6];
+  hexagon(ring);
+  real master[6];
+  fp_master_values(6, 0, P(0, 0, 0), ring, master);
+  for (int k = 0; k < 6; ++k) EXPECT_DOUBLE_EQ(master[k], 1.0);  // cos 0 = 1, normals equal
+  for (int j = 0; j < 6; ++j) {
+    EXPECT_NEAR(fp_edge_volume(6, 0, P(0, 0, 0), ring, j), 0.0, 1e-15);
+    EXPECT_TRUE(fp_edge_flip_ok(6, 0, P(0, 0, 0), ring, j, std::cos(80 * M_PI / 180), 1e-8));
+  }
+}
+
+//  A square pyramid: v = (0,0,h) above the ring u0 (1,0,0), u1 (0,1,0), u2 (-1,0,0), u3 (0,-1,0).
+//  Collapsing v into any corner flattens it: the solid loses the pyramid, volume (1/3) * 2 * h.
+TEST(CollapseMath, PyramidCollapseRemovesThePyramidVolume) {
+  const double h = 0.25;
+  real3 ring[4] = {P(1, 0, 0), P(0, 1, 0), P(-1, 0, 0), P(0, -1, 0)};
+  for (int j = 0; j < 4; ++j) EXPECT_NEAR(fp_edge_volume(4, 0, P(0, 0, h), ring, j), -2.0 * h / 3.0, 1e-15);
+  // a dent (v below the ring) adds the volume back
+  EXPECT_NEAR(fp_edge_volume(4, 0, P(0, 0, -h), ring, 0), 2.0 * h / 3.0, 1e-15);
+}
+
+//  Master values: a ring folded along the line u0-v-u3 (a sharp 90 degree edge there).
+TEST(CollapseMath, SharpEdgesComeFirst) {
+  real3 ring[6];
+  hexagon(ring);
+  // lift the far side (u1, u2 positive y) to make edges (v,u0) and (v,u3) a crease
+  ring[1].z = ring[1].y;
+  ring[2].z = ring[2].y;
+  real master[6];
+  fp_master_values(6, 0, P(0, 0, 0), ring, master);
+  int slots[FEAPREP_EDGES_TRIED];
+  const int n = fp_pick_edges(6, master, 0x3fu, slots);
+  EXPECT_EQ(n, 4);
+  // the crease edges 0 and 3 have the lowest master values
+  EXPECT_EQ(std::min(slots[0], slots[1]), 0);
+  EXPECT_EQ(std::max(slots[0], slots[1]), 3);
+  // exact ties keep the lower slot first
+  const real tied[5] = {0.5, 0.2, 0.2, 0.9, 0.1};
+  EXPECT_EQ(fp_pick_edges(5, tied, 0x1fu, slots), 4);
+  EXPECT_EQ(slots[0], 4);
+  EXPECT_EQ(slots[1], 1);
+  EXPECT_EQ(slots[2], 2);
+  EXPECT_EQ(slots[3], 0);
+  // only allowed edges are picked
+  EXPECT_EQ(fp_pick_edges(6, master, 0x4u, slots), 1);
+  EXPECT_EQ(slots[0], 2);
+}
+
+//  Flip test: a non-convex ring with a reflex corner u2 close to v.
+//      u3 (-1,1)        u1 (1,1)      Collapsing v into u4 keeps every face turned up;
+//              u2 (0,0.2)             collapsing into u0 turns (u0, u2, u3) upside down
+//                 v (0,0)   u0 (1,0)   (the angle between old and new normal is 180 deg).
+//            u4 (0,-1)
+TEST(CollapseMath, FlipTestRejectsAFold) {
+  real3 ring[5] = {P(1, 0, 0), P(1, 1, 0), P(0, 0.2, 0), P(-1, 1, 0), P(0, -1, 0)};
+  const double c80 = std::cos(80 * M_PI / 180);
+  EXPECT_TRUE(fp_edge_flip_ok(5, 0, P(0, 0, 0), ring, 4, c80, 1e-8));
+  EXPECT_FALSE(fp_edge_flip_ok(5, 0, P(0, 0, 0), ring, 0, c80, 1e-8));
+  // a sliver: u2 = (-1, 2) lies on the line through u0 and u1, so collapsing into u0 would
+  // make the zero-area face (u0, u1, u2): rejected by the area guard
+  real3 flat[4] = {P(1, 0, 0), P(0, 1, 0), P(-1, 2, 0), P(0, -1, 0)};
+  EXPECT_FALSE(fp_edge_flip_ok(4, 0, P(0, 0, 0), flat, 0, c80, 1e-8));
+}
+
+TEST(CollapseMath, PointTriangleDistanceByRegion) {
+  const real3 a = P(0, 0, 0), b = P(1, 0, 0), c = P(0, 1, 0);
+  EXPECT_DOUBLE_EQ(fp_point_triangle_dist2(P(0.25, 0.25, 2), a, b, c), 4.0);  // face
+  EXPECT_DOUBLE_EQ(fp_point_triangle_dist2(P(-1, -1, 0), a, b, c), 2.0);      // vertex a
+  EXPECT_DOUBLE_EQ(fp_point_triangle_dist2(P(0.5, -2, 0), a, b, c), 4.0);     // edge ab
+  EXPECT_DOUBLE_EQ(fp_point_triangle_dist2(P(1, 1, 0), a, b, c), 0.5);        // edge bc
+  EXPECT_DOUBLE_EQ(fp_point_triangle_dist2(P(3, 0, 0), a, b, c), 4.0);        // vertex b
+}
+
+TEST(CollapseMath, ZoneFaceFindsTheNearestSurvivingFace) {
+  real3 ring[6];
+  hexagon(ring);
+  // the zone of v itself (radius 0.1) lies on the plane: some new face contains v
+  const int k = fp_zone_face(6, 0, ring, 0, P(0, 0, 0), 0.1);
+  EXPECT_GE(k, 1);
+  EXPECT_LE(k, 4);                                          // f_5 and f_0 vanish
+  EXPECT_EQ(fp_zone_face(6, 0, ring, 0, P(0, 0, 1), 0.5), -1);  // a zone 1 above: lost
+  EXPECT_GE(fp_zone_face(6, 0, ring, 0, P(0, 0, 1), 1.0), 1);   // touching counts
+}
+
+//  The whole candidate: a pyramid whose apex is higher than its zone radius cannot go; a
+//  flat one can, and its zone lands on a surviving face.
+TEST(CollapseMath, EvaluateCandidateAppliesTheZoneTest) {
+  const double ring[12] = {1, 0, 0, 0, 1, 0, -1, 0, 0, 0, -1, 0};
+  const double tall[3] = {0, 0, 0.5}, low[3] = {0, 0, 0.05};
+  const double zone_tall[4] = {0, 0, 0.5, 0.2}, zone_low[4] = {0, 0, 0.05, 0.2};
+  feaprep::kernels::EvalOptions opt;
+  int zone_face = 7;
+  auto r = feaprep::kernels::evaluate_candidate(4, false, 0xfu, tall, ring, 1, zone_tall, opt, &zone_face);
+  EXPECT_EQ(r.dest(), -1);
+  EXPECT_EQ(zone_face, -1);
+  r = feaprep::kernels::evaluate_candidate(4, false, 0xfu, low, ring, 1, zone_low, opt, &zone_face);
+  ASSERT_GE(r.dest(), 0);
+  EXPECT_NEAR(r.dvol[r.chosen], -2.0 * 0.05 / 3.0, 1e-15);
+  EXPECT_TRUE(fp_face_survives(4, 0, r.dest(), zone_face));
+}
+
+TEST(CollapseMath, OpenRingCollapsesOnlyAlongTheBoundary) {
+  // half a hexagon: v on the boundary, ring u0..u3 from boundary to boundary
+  const double ring[12] = {1, 0, 0, 0.5, 0.8, 0, -0.5, 0.8, 0, -1, 0, 0};
+  const double v[3] = {0, 0, 0}, zone[4] = {0, 0, 0, 0.01};
+  feaprep::kernels::EvalOptions opt;
+  int zf = -1;
+  const auto r = feaprep::kernels::evaluate_candidate(4, true, 1u | 8u, v, ring, 1, zone, opt, &zf);
+  ASSERT_GE(r.dest(), 0);
+  EXPECT_TRUE(r.dest() == 0 || r.dest() == 3);
+  EXPECT_NEAR(r.dvol[r.chosen], 0.0, 1e-15);
+}
+
+}  // namespace

@@ -1,0 +1,130 @@
+// invariants_test: every design invariant (DESIGN.md, "Invariants") on every part we have,
+// checked with the independent CGAL checker (tests/check), not with the code under test:
+//   closed, 2-manifold, outward, free of self-intersections; every original vertex within
+//   its zone radius of the output; net volume change within the tolerance; the same output
+//   bytes on repeated runs and with 1 or 2 threads.
+// Parts: the bundled ones (tests/data/parts, examples/bracket), two drawn here (a thin wavy
+// wall and a part whose zones come from a radii file), and every part of ../shared/data when
+// that folder exists (skipped otherwise).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "support/run.h"
+#include "support/test_meshes.h"
+
+namespace feaprep::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct PartCase {
+  std::string name;     // test name
+  std::string path;     // input file ("" = drawn by the test, see make_input)
+  std::string zone;     // --zone
+  std::string volume;   // --volume-tol
+  bool radii = false;   // per-vertex radii from a file instead of --zone
+};
+void PrintTo(const PartCase& c, std::ostream* os) { *os << c.name; }
+
+std::string source(const std::string& rel) { return std::string(FEAPREP_SOURCE_DIR) + "/" + rel; }
+std::string shared_data(const std::string& name) { return std::string(FEAPREP_SHARED_DATA) + "/" + name; }
+
+// Drawn parts are written into the scratch folder.
+std::string make_input(const PartCase& c, const ScratchDir& dir) {
+  if (c.name == "thin_wavy_wall") {
+    // 20 x 20 x 0.15 wall bent by a wave of amplitude 1: the two sides are 0.15 apart, far
+    // closer than twice the 1.3% zone (2 * 0.37).
+    const std::string p = dir / "thin_wavy_wall.off";
+    wavy_box(20, 20, 0.15, 40, [](double x, double y) { return std::sin(x * 0.6) * std::cos(y * 0.4); })
+        .write_off(p);
+    return p;
+  }
+  return c.path;
+}
+
+class Invariants : public ::testing::TestWithParam<PartCase> {};
+
+TEST_P(Invariants, HoldOnPart) {
+  const PartCase& c = GetParam();
+  ScratchDir dir;
+  const std::string in = make_input(c, dir);
+  if (!fs::exists(in)) GTEST_SKIP() << in << " is not here (../shared/data absent)";
+
+  std::string zone_args = "--zone " + c.zone, check_zone = "--zone " + c.zone;
+  if (c.radii) {
+    // radii from 0.2% to 2% of the diagonal, varying along x: a per-vertex size map
+    const RunResult probe = run(quote(FEAPREP_CHECK) + " --original " + quote(in) + " --simplified " +
+                                quote(in) + " --zone 0");
+    ASSERT_EQ(probe.exit_code, 0) << probe.err;
+    const auto j = nlohmann::json::parse(probe.out);
+    const double diag = j["original_diagonal"];
+    const long nv = j["original_vertices"];
+    std::ofstream radii(dir / "radii.txt");
+    radii.precision(17);
+    for (long i = 0; i < nv; ++i) radii << diag * (0.002 + 0.018 * ((i * 7919) % 1000) / 1000.0) << "\n";
+    radii.close();
+    zone_args = "--radii " + quote(dir / "radii.txt");
+    check_zone = zone_args;
+  }
+  const std::string out = dir / "out.obj";
+  const std::string simplify = quote(FEAPREP_EXE) + " simplify " + quote(in) + " ";
+  const RunResult r = run(simplify + quote(out) + " " + zone_args + " --volume-tol " + c.volume + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto summary = nlohmann::json::parse(r.out);
+  EXPECT_LT(summary["faces_out"].get<long>(), summary["faces_in"].get<long>());
+  EXPECT_LE(summary["max_zone_use"].get<double>(), 1.0 + 1e-9);
+
+  // the independent check
+  const RunResult chk = run(quote(FEAPREP_CHECK) + " --original " + quote(in) + " --simplified " + quote(out) +
+                            " " + check_zone + " --volume-tol " + c.volume + " --single-precision");
+  ASSERT_NE(chk.exit_code, 2) << chk.err;
+  const auto j = nlohmann::json::parse(chk.out);
+  EXPECT_TRUE(j["closed"].get<bool>());
+  EXPECT_TRUE(j["manifold"].get<bool>());
+  EXPECT_TRUE(j["outward"].get<bool>());
+  EXPECT_FALSE(j["self_intersecting"].get<bool>());
+  EXPECT_EQ(j["zone_violations"].get<long>(), 0) << "worst vertex " << j["worst_vertex"] << " at "
+                                                 << j["max_zone_ratio"] << " of its radius";
+  EXPECT_TRUE(j["ok"].get<bool>()) << chk.out;
+  // our own report agrees with the checker on the volume change and the zone use
+  const double dv = summary["volume_out"].get<double>() - summary["volume_in"].get<double>();
+  EXPECT_NEAR(dv, j["volume_out"].get<double>() - j["volume_in"].get<double>(),
+              1e-6 * std::fabs(j["volume_in"].get<double>()));
+  EXPECT_NEAR(summary["max_zone_use"].get<double>(), j["max_zone_ratio"].get<double>(), 1e-6);
+
+  // deterministic: the same bytes again, with 1 and with 2 threads
+  for (const char* threads : {"1", "2"}) {
+    const std::string again = dir / (std::string("again") + threads + ".obj");
+    const RunResult r2 = run(simplify + quote(again) + " " + zone_args + " --volume-tol " + c.volume +
+                             " --quiet --threads " + threads);
+    ASSERT_EQ(r2.exit_code, 0) << r2.err;
+    EXPECT_TRUE(slurp(out) == slurp(again)) << "output differs with --threads " << threads;
+  }
+}
+
+std::vector<PartCase> parts() {
+  std::vector<PartCase> v = {
+      {"fandisk_volume_off", source("tests/data/parts/fandisk.obj"), "1.3%", "100%"},
+      {"fandisk", source("tests/data/parts/fandisk.obj"), "1.3%", "0.1%"},
+      {"anc101", source("tests/data/parts/anc101.off"), "1.3%", "0.1%"},
+      {"rocker_arm", source("tests/data/parts/rocker-arm.obj"), "1.3%", "0.1%"},
+      {"bracket_20k", source("examples/bracket/bracket_20k.stl"), "1.3%", "0.1%"},
+      {"bracket_20k_radii_file", source("examples/bracket/bracket_20k.stl"), "", "0.1%", true},
+      {"thin_wavy_wall", "", "1.3%", "1%"},
+  };
+  for (const char* name : {"flange_20k", "plate_20k", "bracket_200k", "flange_200k", "plate_200k"}) {
+    std::string n = name;
+    v.push_back({"shared_" + n, shared_data(n + ".stl"), "1.3%", "0.1%"});
+  }
+  return v;
+}
+
+INSTANTIATE_TEST_SUITE_P(Parts, Invariants, ::testing::ValuesIn(parts()),
+                         [](const auto& info) { return info.param.name; });
+
+}  // namespace
+}  // namespace feaprep::test

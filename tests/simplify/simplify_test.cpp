@@ -1,0 +1,220 @@
+// simplify_test: the driver's options and the guarantees that need the library's own view
+// (regions, open boundaries, stopping rules). The CGAL-checked invariants on whole parts are in
+// invariants_test.cpp.
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "common/error.h"
+#include "simplify/mesh_io.h"
+#include "simplify/regions.h"
+#include "simplify/simplify.h"
+#include "simplify/validate.h"
+#include "support/run.h"
+#include "support/test_meshes.h"
+
+namespace feaprep {
+namespace {
+
+std::string part(const std::string& rel) { return std::string(FEAPREP_SOURCE_DIR) + "/" + rel; }
+
+struct Loaded {
+  Surface s;
+  ValidationReport rep;
+  std::vector<double> radii;
+};
+
+void load(const std::string& path, const SimplifyOptions& o, Loaded* out) {
+  const TriangleSoup soup = read_soup(path);
+  out->rep = validate_soup(soup, path);
+  build_surface(soup, &out->s);
+  out->radii = resolve_radii(o, out->rep.vertices, out->rep.bbox_diagonal);
+}
+
+SimplifySummary run_simplify(Loaded* l, const SimplifyOptions& o) {
+  auto backend = kernels::make_cpu_backend(o.threads);
+  return simplify(&l->s, l->radii, o, backend.get());
+}
+
+// Original ids of the vertices on the boundary of each region (faces of r and not-r around it).
+std::map<int, std::set<int>> region_boundary(const Surface& s) {
+  std::map<int, std::set<int>> out;
+  for (auto v : s.mesh.vertices()) {
+    std::set<int> regions;
+    for (auto f : s.mesh.vf_range(v)) regions.insert(s.mesh.property(s.region, f));
+    if (regions.size() > 1)
+      for (int r : regions) out[r].insert(s.mesh.property(s.original_vertex, v));
+  }
+  return out;
+}
+
+// Original ids of the vertices touching each region.
+std::map<int, std::set<int>> region_vertices(const Surface& s) {
+  std::map<int, std::set<int>> out;
+  for (auto f : s.mesh.faces())
+    for (auto v : s.mesh.fv_range(f)) out[s.mesh.property(s.region, f)].insert(s.mesh.property(s.original_vertex, v));
+  return out;
+}
+
+TEST(Simplify, ATetrahedronCannotBeSimplified) {
+  test::ScratchDir d;
+  test::SoupText t;
+  t.v = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  t.f = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  t.write_off(d / "t.off");
+  SimplifyOptions o;
+  o.zone = 10;  // zones far larger than the part
+  o.zone_relative = false;
+  o.volume_tol = 1;
+  Loaded l;
+  load(d / "t.off", o, &l);
+  const SimplifySummary s = run_simplify(&l, o);
+  EXPECT_EQ(s.faces_out, 4);
+  EXPECT_EQ(s.termination, Termination::NothingRemovable);
+}
+
+// The bracket with three regions: the wall's back face (x = 0), a load strip on the arm
+// (a box), and one bolt hole (a cylinder). They must all survive, their boundaries made of
+// original boundary vertices, their faces of vertices that were in the region.
+TEST(Simplify, RegionsSurvive) {
+  SimplifyOptions o;
+  Loaded l;
+  load(part("examples/bracket/bracket_20k.stl"), o, &l);
+  const std::vector<RegionSelector> sel = {
+      parse_region("fixed=plane:0,0,0,1,0,0"),
+      parse_region("load=box:90,-1,7.9,99,61,8.1"),
+      parse_region("bolt=cylinder:4,15,55,1,0,0,4.6"),
+  };
+  const std::vector<long> counts = tag_regions(&l.s, sel, l.rep.bbox_diagonal);
+  for (size_t r = 1; r < counts.size(); ++r) EXPECT_GT(counts[r], 0);
+  const auto boundary_in = region_boundary(l.s);
+  const auto vertices_in = region_vertices(l.s);
+  const SimplifySummary sum = run_simplify(&l, o);
+  EXPECT_LT(sum.faces_out, sum.faces_in / 10);
+  const auto boundary_out = region_boundary(l.s);
+  const auto vertices_out = region_vertices(l.s);
+  for (int r = 1; r <= 3; ++r) {
+    ASSERT_TRUE(vertices_out.count(r)) << "region " << l.s.region_names[r] << " vanished";
+    for (int v : boundary_out.at(r)) EXPECT_TRUE(boundary_in.at(r).count(v)) << "region " << r << " vertex " << v;
+    for (int v : vertices_out.at(r)) EXPECT_TRUE(vertices_in.at(r).count(v)) << "region " << r << " vertex " << v;
+  }
+}
+
+TEST(Simplify, RegionSelectorsAreChecked) {
+  EXPECT_THROW(parse_region("x=plane:0,0,0"), Error);
+  EXPECT_THROW(parse_region("x=blob:1,2,3"), Error);
+  EXPECT_THROW(parse_region("noequals"), Error);
+  EXPECT_THROW(parse_region("x=sphere:0,0,0,-1"), Error);
+  SimplifyOptions o;
+  Loaded l;
+  load(part("tests/data/parts/fandisk.obj"), o, &l);
+  // a sphere far away from the part selects nothing: an error naming the region
+  try {
+    tag_regions(&l.s, {parse_region("nowhere=sphere:100,100,100,1")}, l.rep.bbox_diagonal);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("nowhere"), std::string::npos);
+  }
+}
+
+// Open surface: a bumpy square. Without --collapse-boundary every boundary vertex stays;
+// with it, boundary vertices go, but only along the boundary (what is left lies on the
+// square's outline, corners included).
+TEST(Simplify, OpenBoundaryStaysOrMovesAlongItself) {
+  test::ScratchDir d;
+  test::bumpy_square(30, 0.1).write_off(d / "sq.off");
+  SimplifyOptions o;
+  o.zone = 0.01;
+  o.volume_tol = 1;
+  auto boundary = [](const Surface& s) {
+    std::set<std::pair<double, double>> b;
+    for (auto v : s.mesh.vertices())
+      if (s.mesh.is_boundary(v)) b.insert({s.mesh.point(v)[0], s.mesh.point(v)[1]});
+    return b;
+  };
+  Loaded keep;
+  load(d / "sq.off", o, &keep);
+  const auto b_in = boundary(keep.s);
+  EXPECT_EQ(b_in.size(), 120u);
+  const SimplifySummary s1 = run_simplify(&keep, o);
+  EXPECT_LT(s1.faces_out, s1.faces_in);
+  EXPECT_EQ(boundary(keep.s), b_in);
+  EXPECT_LE(s1.max_zone_use, 1.0);
+
+  o.collapse_boundary = true;
+  Loaded go;
+  load(d / "sq.off", o, &go);
+  const SimplifySummary s2 = run_simplify(&go, o);
+  const auto b_out = boundary(go.s);
+  EXPECT_LT(b_out.size(), b_in.size());
+  for (const auto& p : b_out) EXPECT_TRUE(b_in.count(p));
+  for (const auto& corner : std::vector<std::pair<double, double>>{{0, 0}, {1, 0}, {0, 1}, {1, 1}})
+    EXPECT_TRUE(b_out.count(corner));
+  EXPECT_LT(s2.faces_out, s1.faces_out);
+  EXPECT_LE(s2.max_zone_use, 1.0);
+}
+
+TEST(Simplify, TargetFacesAndPassLimitStopEarly) {
+  SimplifyOptions o;
+  o.volume_tol = 1;
+  o.target_faces = 3000;
+  Loaded a;
+  load(part("tests/data/parts/fandisk.obj"), o, &a);
+  const SimplifySummary s = run_simplify(&a, o);
+  EXPECT_EQ(s.termination, Termination::TargetReached);
+  EXPECT_LE(s.faces_out, 3000);
+  EXPECT_GT(s.faces_out, 2900);
+
+  o.target_faces = 0;
+  o.max_passes = 2;
+  Loaded b;
+  load(part("tests/data/parts/fandisk.obj"), o, &b);
+  const SimplifySummary t = run_simplify(&b, o);
+  EXPECT_EQ(t.termination, Termination::PassLimit);
+  EXPECT_EQ(t.passes, 2);
+}
+
+TEST(Simplify, GeneralRemovalRemovesMore) {
+  SimplifyOptions o;
+  o.volume_tol = 1;
+  Loaded with, without;
+  load(part("tests/data/parts/fandisk.obj"), o, &with);
+  const SimplifySummary a = run_simplify(&with, o);
+  o.general_removal = false;
+  load(part("tests/data/parts/fandisk.obj"), o, &without);
+  const SimplifySummary b = run_simplify(&without, o);
+  EXPECT_GT(a.general_removals, 0);
+  EXPECT_EQ(b.general_removals, 0);
+  EXPECT_LT(a.faces_out, b.faces_out);
+}
+
+TEST(Simplify, VolumeBudgetHolds) {
+  SimplifyOptions o;
+  o.volume_tol = 1e-5;
+  Loaded l;
+  load(part("examples/bracket/bracket_20k.stl"), o, &l);
+  const SimplifySummary s = run_simplify(&l, o);
+  EXPECT_LE(std::fabs(s.volume_change), s.volume_budget);
+  EXPECT_NEAR(s.volume_budget, 1e-5 * l.rep.enclosed_volume, 1e-9 * l.rep.enclosed_volume);
+  EXPECT_GT(s.rejected_volume, 0);
+}
+
+TEST(Simplify, InvalidOptionsNameTheField) {
+  std::string why;
+  SimplifyOptions o;
+  o.zone = -1;
+  EXPECT_FALSE(o.is_valid(&why));
+  EXPECT_NE(why.find("zone"), std::string::npos);
+  o = SimplifyOptions{};
+  o.max_flip_angle_deg = 190;
+  EXPECT_FALSE(o.is_valid(&why));
+  EXPECT_NE(why.find("max_flip_angle_deg"), std::string::npos);
+  o = SimplifyOptions{};
+  o.radii = {1, 2};
+  EXPECT_THROW(resolve_radii(o, 3, 1.0), Error);
+  o.radii = {1, -2, 3};
+  EXPECT_THROW(resolve_radii(o, 3, 1.0), Error);
+}
+
+}  // namespace
+}  // namespace feaprep
