@@ -55,10 +55,13 @@ CandidateResult evaluate_candidate(int n, bool open_ring, std::uint32_t allowed,
   for (int m = 0; m < ranked; ++m) {
     r.slot[m] = slots[order[m]];
     r.dvol[m] = dvol[order[m]];
-    bool first_choice = r.chosen < 0;
-    bool ok = all_zones_hit(n, open, ring, r.slot[m], n_zones, zones, first_choice ? zone_face : nullptr);
+    if (r.chosen >= 0) {
+      r.zones_ok[m] = kZonesUntested;  // the CPU tests it only if it needs this fallback
+      continue;
+    }
+    const bool ok = all_zones_hit(n, open, ring, r.slot[m], n_zones, zones, zone_face);
     r.zones_ok[m] = ok ? 1 : 0;
-    if (ok && first_choice) r.chosen = m;
+    if (ok) r.chosen = m;
   }
   if (r.chosen < 0 && zone_face)
     for (int z = 0; z < n_zones; ++z) zone_face[z] = -1;

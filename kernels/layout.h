@@ -29,12 +29,16 @@ struct CandidateRow {
   int zone_count(int c) const { return zone_begin[c + 1] - zone_begin[c]; }
 };
 
+constexpr std::uint8_t kZonesUntested = 2;
+
 // What the kernels conclude for one candidate (paper 5.5, concludeKernel).
 struct CandidateResult {
   int n_edges = 0;                        // edges that passed the flip test, ranked
   int slot[FEAPREP_EDGES_TRIED] = {};     // their ring slots, smallest |dV| first
   double dvol[FEAPREP_EDGES_TRIED] = {};  // their signed volume variations
-  std::uint8_t zones_ok[FEAPREP_EDGES_TRIED] = {};  // 1 when every zone hits a new face
+  // 1 when every zone hits a new face, 0 when one is lost, kZonesUntested for the edges ranked
+  // after the chosen one (the kernels stop at the first edge that keeps every zone)
+  std::uint8_t zones_ok[FEAPREP_EDGES_TRIED] = {};
   int chosen = -1;  // index into slot[] of the first edge with zones_ok, or -1: not removable
   int dest() const { return chosen < 0 ? -1 : slot[chosen]; }
 };

@@ -22,12 +22,12 @@ struct Triangulation {
 
 }  // namespace
 
-bool try_general_removal(PassState* st, const SimplifyOptions& options, const Candidate& c,
+GeneralOutcome try_general_removal(PassState* st, const SimplifyOptions& options, const Candidate& c,
                          const Mesh::HalfedgeHandle* h, const int* zone_ids, const double* zones,
                          int n_zones) {
   Mesh& m = st->s->mesh;
   const int n = c.n;
-  if (n < 4 || c.open) return false;  // valence 3: the only triangulation is a collapse
+  if (n < 4 || c.open) return GeneralOutcome::NoTriangulation;  // valence 3: the only triangulation is a collapse
   real3 u[FEAPREP_MAX_VALENCE];
   Mesh::VertexHandle uh[FEAPREP_MAX_VALENCE];
   Mesh::FaceHandle old_face[FEAPREP_MAX_VALENCE];
@@ -78,7 +78,7 @@ bool try_general_removal(PassState* st, const SimplifyOptions& options, const Ca
         }
       }
     }
-  if (!(cost[0][n - 1] < inf)) return false;
+  if (!(cost[0][n - 1] < inf)) return GeneralOutcome::NoTriangulation;
 
   // the triangles, outermost first (each shares an edge with one added before)
   Triangulation tr;
@@ -122,7 +122,7 @@ bool try_general_removal(PassState* st, const SimplifyOptions& options, const Ca
         best_d2 = d2;
       }
     }
-    if (best < 0) return false;
+    if (best < 0) return GeneralOutcome::NoTriangulation;
     zt[z] = best;
   }
 
@@ -130,7 +130,7 @@ bool try_general_removal(PassState* st, const SimplifyOptions& options, const Ca
   double dv = 0;
   for (int t = 0; t < tr.count; ++t)
     dv += v_dot(v_sub(u[tr.tri[t][0]], v), v_cross(v_sub(u[tr.tri[t][1]], v), v_sub(u[tr.tri[t][2]], v))) / 6;
-  if (!st->volume.admits(dv)) return false;
+  if (!st->volume.admits(dv)) return GeneralOutcome::Refused;
 
   // self-intersection
   std::vector<TriRef> fresh(tr.count);
@@ -139,11 +139,12 @@ bool try_general_removal(PassState* st, const SimplifyOptions& options, const Ca
       fresh[t].v[c3] = uh[tr.tri[t][c3]].idx();
       fresh[t].p[c3] = m.point(uh[tr.tri[t][c3]]);
     }
-  if (new_faces_intersect(m, st->grid, fresh, old_face, n, st->eps)) return false;
+  if (new_faces_intersect(m, st->grid, fresh, old_face, n, st->eps)) return GeneralOutcome::Refused;
 
   // apply: delete v with its faces, fill the hole
   std::vector<int> origin_of(n);
   for (int k = 0; k < n; ++k) origin_of[k] = m.property(st->s->original_face, old_face[k]);
+  for (int k = 0; k < n; ++k) st->stuck[uh[k].idx()] = 0;  // their rings change
   m.delete_vertex(c.v, false);
   Mesh::FaceHandle made[FEAPREP_MAX_VALENCE];
   for (int t = 0; t < tr.count; ++t) {
@@ -158,7 +159,7 @@ bool try_general_removal(PassState* st, const SimplifyOptions& options, const Ca
   st->region_faces[region] -= 2;
   st->live_faces -= 2;
   --st->live_vertices;
-  return true;
+  return GeneralOutcome::Removed;
 }
 
 }  // namespace feaprep

@@ -66,6 +66,12 @@ void collapse_triangles(const Mesh& m, const Candidate& c, const Mesh::HalfedgeH
   }
 }
 
+// The ring of c is about to change: its vertices may be removable again.
+void unstick_ring(PassState* st, const Candidate& c, const Mesh::HalfedgeHandle* h) {
+  const Mesh& m = st->s->mesh;
+  for (int k = 0; k < c.n; ++k) st->stuck[m.to_vertex_handle(h[k]).idx()] = 0;
+}
+
 }  // namespace
 
 PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Backend* backend) {
@@ -78,6 +84,11 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
   const std::vector<OpenMesh::Vec3d> normals = unit_face_normals(m, st->threads);
   VertexSurvey survey;
   survey_vertices(s, normals, options.collapse_boundary, st->threads, &survey);
+  // vertices that no removal could take last time, and whose ring has not changed since, would
+  // give the same answer again: leave them out (and let their neighbours be candidates)
+  st->stuck.resize(m.n_vertices(), 0);
+  for (size_t i = 0; i < survey.allowed.size(); ++i)
+    if (st->stuck[i]) survey.allowed[i] = 0;
   const std::vector<int> chosen = greedy_independent_set(m, survey.curvature, survey.allowed);
   res.candidates = static_cast<long>(chosen.size());
   res.t_select = seconds_since(t0);
@@ -118,7 +129,7 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
     int first_refusal = 0;  // 1 volume, 2 topology, 3 intersection
     bool done = false;
     for (int e = 0; e < r.n_edges && !done; ++e) {
-      if (!r.zones_ok[e]) continue;
+      if (r.zones_ok[e] == 0) continue;
       const int j = r.slot[e];
       int refusal = 0;
       if (!st->volume.admits(r.dvol[e])) {
@@ -140,30 +151,37 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
         if (!first_refusal) first_refusal = refusal;
         continue;
       }
-      // zone faces: the kernel's for its choice, recomputed for a lower-ranked edge
+      // zone faces: the kernel's for its choice; a lower-ranked edge is zone-tested here
       const int* slots = &results[c.row].zone_face[z0];
       if (e != r.chosen) {
         zone_slot.resize(nz);
-        const bool ok = kernels::zone_faces_for(c.n, c.open, &row.ring[3 * static_cast<size_t>(c.n) * c.index],
-                                                j, nz, &row.zones[4 * z0], zone_slot.data());
-        FEAPREP_ASSERT(ok);
+        if (!kernels::zone_faces_for(c.n, c.open, &row.ring[3 * static_cast<size_t>(c.n) * c.index], j, nz,
+                                     &row.zones[4 * z0], zone_slot.data()))
+          continue;
         slots = zone_slot.data();
       }
       st->volume.add(r.dvol[e]);
+      unstick_ring(st, c, h);
       apply_collapse(st, c, h, j, zone_ids, slots, nz);
       ++res.half_edge;
       done = true;
     }
     if (done) continue;
+    bool general_local_failure = false;
     if (st->general_on && !c.open && c.allowed == ((c.n >= 32) ? 0xffffffffu : (1u << c.n) - 1u)) {
       const auto tg = Clock::now();
-      const bool removed = try_general_removal(st, options, c, h, zone_ids, &row.zones[4 * z0], nz);
+      const GeneralOutcome g = try_general_removal(st, options, c, h, zone_ids, &row.zones[4 * z0], nz);
       res.t_general += seconds_since(tg);
-      if (removed) {
+      if (g == GeneralOutcome::Removed) {
         ++res.general;
         continue;
       }
+      general_local_failure = g == GeneralOutcome::NoTriangulation;
+    } else {
+      general_local_failure = !st->general_on || c.open;
     }
+    // nothing in the 1-ring allows a removal: stuck until the ring changes
+    if (r.chosen < 0 && first_refusal == 0 && general_local_failure) st->stuck[c.v.idx()] = 1;
     if (r.chosen < 0 && first_refusal == 0) ++res.rejected_kernel;
     else if (first_refusal == 1) ++res.rejected_volume;
     else if (first_refusal == 2) ++res.rejected_topology;

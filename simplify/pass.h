@@ -27,6 +27,7 @@ struct PassState {
   double eps = 0;                  // self-intersection tolerance (model units)
   long live_faces = 0, live_vertices = 0;
   bool general_on = false;         // general removal enabled for this pass
+  std::vector<std::uint8_t> stuck; // per vertex: no removal possible until its ring changes
   int threads = 1;
 };
 
@@ -75,8 +76,10 @@ void apply_collapse(PassState* st, const Candidate& c, const Mesh::HalfedgeHandl
 
 // general_removal.cpp: remove v (closed ring) by a re-triangulation of its hole chosen by
 // dynamic programming, under the zone, flip, topology, volume and intersection tests.
-// Returns true when v was removed.
-bool try_general_removal(PassState* st, const SimplifyOptions& options, const Candidate& c,
+// NoTriangulation: nothing in the 1-ring allows it (no valid triangulation, a zone lost);
+// Refused: a global test said no (volume budget, self-intersection).
+enum class GeneralOutcome { Removed, NoTriangulation, Refused };
+GeneralOutcome try_general_removal(PassState* st, const SimplifyOptions& options, const Candidate& c,
                          const Mesh::HalfedgeHandle* h, const int* zone_ids, const double* zones,
                          int n_zones);
 

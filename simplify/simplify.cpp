@@ -169,14 +169,17 @@ SimplifySummary simplify(Surface* s, const std::vector<double>& radii, const Sim
     if (r.removed() == 0) {
       if (options.general_removal && !st.general_on) {
         st.general_on = true;  // half-edge collapse is stuck: try general removal once more
+        std::fill(st.stuck.begin(), st.stuck.end(), 0);
         continue;
       }
       sum.termination = Termination::NothingRemovable;
       break;
     }
     // Half-edge collapse is stalling: from now on, try general removal as well (paper 4.2).
-    if (options.general_removal && r.half_edge < options.general_removal_start * vertices_before)
+    if (options.general_removal && !st.general_on && r.half_edge < options.general_removal_start * vertices_before) {
       st.general_on = true;
+      std::fill(st.stuck.begin(), st.stuck.end(), 0);
+    }
   }
 
   sum.max_zone_use = max_zone_use(m, st.zones);

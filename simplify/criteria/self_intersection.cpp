@@ -72,16 +72,81 @@ double segment_tri_dist2(const Vec3& p, const Vec3& q, const Vec3* t) {
   return d;
 }
 
-// Is the edge from corner p towards x (nearly) in the plane of triangle (p, b1, b2) and inside
-// its wedge at p?
-bool edge_in_wedge(const Vec3& p, const Vec3& x, const Vec3& b1, const Vec3& b2) {
-  const Vec3 n = (b1 - p) % (b2 - p);
-  const Vec3 d = x - p;
-  const double nn = n.norm(), dn = d.norm();
-  if (!(nn > 0 && dn > 0)) return true;
-  if (std::fabs(n | d) > 1e-7 * nn * dn) return false;  // leaves the plane at p
-  // inside the wedge: d is on the inner side of both edges p-b1 and p-b2
-  return (((b1 - p) % d) | n) >= -1e-12 * nn * dn && ((d % (b2 - p)) | n) >= -1e-12 * nn * dn;
+// Side of the plane of t for each point q[i]: +1 / -1 when farther than the margin (eps, or a
+// tiny angle seen from t[0] for points near it), 0 when (nearly) on the plane.
+void plane_sides(const Vec3* t, const Vec3* q, int n, double eps, int* side) {
+  const Vec3 nrm = (t[1] - t[0]) % (t[2] - t[0]);
+  const double len = nrm.norm();
+  for (int i = 0; i < n; ++i) {
+    if (!(len > 0)) {
+      side[i] = 0;
+      continue;
+    }
+    const double d = (nrm | (q[i] - t[0])) / len;  // signed distance
+    const double margin = std::max(eps, 1e-7 * (q[i] - t[0]).norm());
+    side[i] = d > margin ? 1 : d < -margin ? -1 : 0;
+  }
+}
+bool all_same_nonzero(const int* side, int n) {
+  for (int i = 0; i < n; ++i)
+    if (side[i] == 0 || side[i] != side[0]) return false;
+  return true;
+}
+bool all_zero(const int* side, int n) {
+  for (int i = 0; i < n; ++i)
+    if (side[i] != 0) return false;
+  return true;
+}
+
+// Is direction d (from the corner p) inside the wedge at p spanned by u and w (< 180 deg),
+// boundary included (conservative)? The wedge's own normal u x w fixes the orientation.
+bool in_wedge(const Vec3& u, const Vec3& w, const Vec3& d) {
+  const Vec3 n = u % w;
+  const double tol = 1e-12 * n.norm() * d.norm();
+  return ((u % d) | n) >= -tol && ((d % w) | n) >= -tol;
+}
+
+// Coplanar triangles without shared corners: separated by more than eps along one of the
+// in-plane edge normals (2D separating axis theorem)?
+bool coplanar_separated(const Vec3* a, const Vec3* b, double eps) {
+  const Vec3 n = (b[1] - b[0]) % (b[2] - b[0]);
+  for (int t = 0; t < 2; ++t) {
+    const Vec3* tri = t == 0 ? a : b;
+    for (int e = 0; e < 3; ++e) {
+      const Vec3 axis = n % (tri[(e + 1) % 3] - tri[e]);
+      const double len = axis.norm();
+      if (!(len > 0)) continue;
+      double amin = INFINITY, amax = -INFINITY, bmin = INFINITY, bmax = -INFINITY;
+      for (int i = 0; i < 3; ++i) {
+        const double pa = (axis | a[i]) / len, pb = (axis | b[i]) / len;
+        amin = std::min(amin, pa);
+        amax = std::max(amax, pa);
+        bmin = std::min(bmin, pb);
+        bmax = std::max(bmax, pb);
+      }
+      if (amin > bmax + eps || bmin > amax + eps) return true;
+    }
+  }
+  return false;
+}
+
+// Triangles (p, a1, a2) and (p, b1, b2) sharing only the corner p, not coplanar: the second
+// crosses the first's plane along a segment from p to q; they meet beyond p exactly when that
+// direction lies inside the first's wedge. sb: sides of b1, b2 relative to the first's plane.
+bool crossing_enters_wedge(const Vec3& p, const Vec3& a1, const Vec3& a2, const Vec3& b1, const Vec3& b2,
+                           const int* sb, double eps) {
+  Vec3 q;
+  if (sb[0] == 0 && sb[1] == 0) return true;  // coplanar is the caller's case; be safe
+  if (sb[0] == 0) q = b1;
+  else if (sb[1] == 0) q = b2;
+  else {
+    const Vec3 n = (a1 - p) % (a2 - p);
+    const double d1 = n | (b1 - p), d2 = n | (b2 - p);
+    q = b1 + (b2 - b1) * (d1 / (d1 - d2));
+  }
+  const Vec3 d = q - p;
+  if (d.norm() <= eps) return true;
+  return in_wedge(a1 - p, a2 - p, d);
 }
 
 }  // namespace
@@ -97,6 +162,12 @@ bool triangles_conflict(const TriRef& a, const TriRef& b, double eps) {
       }
   const double eps2 = eps * eps;
   if (shared == 0) {
+    int sa[3], sb[3];
+    plane_sides(b.p, a.p, 3, eps, sa);
+    if (all_same_nonzero(sa, 3)) return false;
+    plane_sides(a.p, b.p, 3, eps, sb);
+    if (all_same_nonzero(sb, 3)) return false;
+    if (all_zero(sa, 3)) return !coplanar_separated(a.p, b.p, eps);
     for (int e = 0; e < 3; ++e) {
       if (segment_tri_dist2(a.p[e], a.p[(e + 1) % 3], b.p) <= eps2) return true;
       if (segment_tri_dist2(b.p[e], b.p[(e + 1) % 3], a.p) <= eps2) return true;
@@ -108,10 +179,22 @@ bool triangles_conflict(const TriRef& a, const TriRef& b, double eps) {
     const Vec3& p = a.p[i];
     const Vec3 &a1 = a.p[(i + 1) % 3], &a2 = a.p[(i + 2) % 3];
     const Vec3 &b1 = b.p[(j + 1) % 3], &b2 = b.p[(j + 2) % 3];
-    if (segment_tri_dist2(a1, a2, b.p) <= eps2) return true;
-    if (segment_tri_dist2(b1, b2, a.p) <= eps2) return true;
-    return edge_in_wedge(p, a1, b1, b2) || edge_in_wedge(p, a2, b1, b2) ||
-           edge_in_wedge(p, b1, a1, a2) || edge_in_wedge(p, b2, a1, a2);
+    const Vec3 qa[2] = {a1, a2}, qb[2] = {b1, b2};
+    int sa[2], sb[2];
+    plane_sides(b.p, qa, 2, eps, sa);
+    if (all_same_nonzero(sa, 2)) return false;
+    plane_sides(a.p, qb, 2, eps, sb);
+    if (all_same_nonzero(sb, 2)) return false;
+    if (all_zero(sa, 2) || all_zero(sb, 2)) {
+      // (nearly) coplanar: a triangle lies inside its wedge at p, so they meet beyond p
+      // exactly when the wedges overlap
+      const Vec3 u = a1 - p, w = a2 - p, x = b1 - p, y = b2 - p;
+      return in_wedge(u, w, x) || in_wedge(u, w, y) || in_wedge(x, y, u) || in_wedge(x, y, w) ||
+             in_wedge(u, w, x + y);
+    }
+    // they cross each other's planes along segments from p: conflict when such a segment
+    // runs inside the other triangle
+    return crossing_enters_wedge(p, a1, a2, b1, b2, sb, eps) || crossing_enters_wedge(p, b1, b2, a1, a2, sa, eps);
   }
   if (shared == 2) {
     const Vec3 na = (a.p[1] - a.p[0]) % (a.p[2] - a.p[0]);
@@ -194,45 +277,53 @@ void FaceGrid::add(const Mesh& m, Mesh::FaceHandle f) {
 
 bool new_faces_intersect(const Mesh& m, FaceGrid& grid, const std::vector<TriRef>& fresh,
                          const Mesh::FaceHandle* replaced, int n_replaced, double eps) {
-  Vec3 lo(INFINITY, INFINITY, INFINITY), hi(-INFINITY, -INFINITY, -INFINITY);
-  for (const TriRef& t : fresh)
-    for (const Vec3& p : t.p) {
-      lo.minimize(p);
-      hi.maximize(p);
-    }
   // the new faces among themselves
   for (size_t i = 0; i < fresh.size(); ++i)
     for (size_t j = i + 1; j < fresh.size(); ++j)
       if (triangles_conflict(fresh[i], fresh[j], eps)) return true;
+  // boxes of the new faces (padded by eps) and of all of them
   const Vec3 pad(eps, eps, eps);
+  std::array<Vec3, 2> box[FEAPREP_MAX_VALENCE];
+  Vec3 lo(INFINITY, INFINITY, INFINITY), hi(-INFINITY, -INFINITY, -INFINITY);
+  const size_t nt = std::min<size_t>(fresh.size(), FEAPREP_MAX_VALENCE);
+  for (size_t t = 0; t < nt; ++t) {
+    box[t] = {fresh[t].p[0], fresh[t].p[0]};
+    for (int c = 1; c < 3; ++c) {
+      box[t][0].minimize(fresh[t].p[c]);
+      box[t][1].maximize(fresh[t].p[c]);
+    }
+    box[t][0] -= pad;
+    box[t][1] += pad;
+    lo.minimize(box[t][0]);
+    hi.maximize(box[t][1]);
+  }
   bool hit = false;
-  grid.for_each_near(lo - pad, hi + pad, [&](int fi) {
+  grid.for_each_near(lo, hi, [&](int fi) {
     if (hit) return;
     const Mesh::FaceHandle f(fi);
     if (m.status(f).deleted()) return;
     for (int r = 0; r < n_replaced; ++r)
       if (replaced[r] == f) return;
     TriRef other;
-    int k = 0;
-    Vec3 flo(INFINITY, INFINITY, INFINITY), fhi(-INFINITY, -INFINITY, -INFINITY);
-    for (auto v : m.fv_range(f)) {
+    auto he = m.halfedge_handle(f);
+    for (int k = 0; k < 3; ++k, he = m.next_halfedge_handle(he)) {
+      const auto v = m.to_vertex_handle(he);
       other.v[k] = v.idx();
       other.p[k] = m.point(v);
-      flo.minimize(other.p[k]);
-      fhi.maximize(other.p[k]);
-      ++k;
     }
-    for (const TriRef& t : fresh) {
-      Vec3 tlo = t.p[0], thi = t.p[0];
-      for (int c = 1; c < 3; ++c) {
-        tlo.minimize(t.p[c]);
-        thi.maximize(t.p[c]);
-      }
-      bool apart = false;
-      for (int c = 0; c < 3; ++c)
-        if (tlo[c] > fhi[c] + eps || thi[c] < flo[c] - eps) apart = true;
-      if (apart) continue;
-      if (triangles_conflict(t, other, eps)) {
+    Vec3 flo = other.p[0], fhi = other.p[0];
+    for (int c = 1; c < 3; ++c) {
+      flo.minimize(other.p[c]);
+      fhi.maximize(other.p[c]);
+    }
+    if (flo[0] > hi[0] || flo[1] > hi[1] || flo[2] > hi[2] || fhi[0] < lo[0] || fhi[1] < lo[1] || fhi[2] < lo[2])
+      return;
+    for (size_t t = 0; t < nt; ++t) {
+      const auto& b = box[t];
+      if (b[0][0] > fhi[0] || b[0][1] > fhi[1] || b[0][2] > fhi[2] || b[1][0] < flo[0] || b[1][1] < flo[1] ||
+          b[1][2] < flo[2])
+        continue;
+      if (triangles_conflict(fresh[t], other, eps)) {
         hit = true;
         return;
       }

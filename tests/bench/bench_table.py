@@ -3,7 +3,8 @@
 
     bench_table.py RESULTS.json [--markdown]
 
-One row per (part, method) from the median aggregate: wall time, faces out, original vertices
+One row per (part, method) from the median aggregate: wall time (and its coefficient of
+variation over the repetitions), faces out, original vertices
 outside the zone, largest distance / zone, and the wall time divided by that of meshoptimizer
 and of vtkDecimatePro on the same part (x 1.00 = as fast; above 1 = slower). A second table
 gives our phase times (seconds, medians). Skipped benchmarks are listed with their message.
@@ -32,7 +33,7 @@ def fmt_time(s):
 def load(path):
     with open(path) as f:
         data = json.load(f)
-    rows, errors = {}, []
+    rows, errors, cv = {}, [], {}
     for b in data.get("benchmarks", []):
         part, method = b["run_name"].split("/")[:2]
         if b.get("error_occurred"):
@@ -40,21 +41,30 @@ def load(path):
             continue
         # Median aggregate; a single repetition (--benchmark_repetitions=1 via
         # FEAPREP_BENCH_REPS=1) reports the iteration itself.
+        if b.get("run_type") == "aggregate" and b.get("aggregate_name") == "cv":
+            cv[(part, method)] = b["real_time"]  # a fraction
         if b.get("run_type") == "aggregate" and b.get("aggregate_name") != "median":
             continue
         r = dict(b)
         r["wall_s"] = to_seconds(b["real_time"], b.get("time_unit", "ns"))
         rows[(part, method)] = r
+    for key, value in cv.items():
+        if key in rows:
+            rows[key]["cv"] = value
     return data.get("context", {}), rows, errors
 
 
 def table(context, rows, errors, markdown):
     out = []
+    load = context.get("load_avg")
+    if load:
+        out += [f"load average at start: {', '.join(f'{x:.2f}' for x in load)} "
+                f"({context.get('num_cpus', '?')} CPUs)", ""]
     parts = []
     for part, _ in rows:
         if part not in parts:
             parts.append(part)
-    head = ["part", "method", "wall (median)", "faces out", "outside zone", "max dist/zone",
+    head = ["part", "method", "wall (median)", "cv", "faces out", "outside zone", "max dist/zone",
             "/ meshopt", "/ vtk"]
     body = []
     for part in parts:
@@ -65,6 +75,7 @@ def table(context, rows, errors, markdown):
                 continue
             ratios = [f"x {r['wall_s'] / ref[k]:.2f}" if ref[k] else "-" for k in ("meshopt", "vtk")]
             body.append([part, METHOD_NAME.get(m, m), fmt_time(r["wall_s"]),
+                         f"{100 * r['cv']:.1f}%" if "cv" in r else "-",
                          f"{int(round(r.get('faces_out', -1))):,}",
                          f"{int(round(r.get('outside_zone', -1))):,}",
                          f"{r.get('max_zone_ratio', float('nan')):.3f}"] + ratios)

@@ -66,7 +66,15 @@ stamp="$(date +%Y%m%d-%H%M%S)"
 json="$out/bench_simplify-$stamp.json"
 md="$out/bench_simplify-$stamp.md"
 
+# Another process on one of a few cores distorts the multi-threaded runs most: on the 2-core
+# machine a busy second core made our OpenMP passes 10-15x slower (threads spin at barriers;
+# OMP_WAIT_POLICY=passive or FEAPREP_BENCH_THREADS=1 avoid it). Say so in the results.
+load_before="$(cut -d' ' -f1-3 /proc/loadavg)"
+if awk -v l="${load_before%% *}" 'BEGIN { exit !(l > 0.5) }'; then
+  echo "run_bench.sh: warning: load average $load_before before the run: timings may be disturbed" >&2
+fi
 "$exe" --benchmark_out="$json" --benchmark_out_format=json "$@"
+load_after="$(cut -d' ' -f1-3 /proc/loadavg)"
 
 commit="$(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo "no commit")"
 dirty="$(git -C "$root" status --porcelain 2>/dev/null | grep -c . || true)"
@@ -76,7 +84,8 @@ cpu="$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -n 1)"
   echo
   echo "- machine: $cpu, $(nproc) cores, $(uname -sr)"
   echo "- commit: $commit ($dirty files changed or untracked)"
-  echo "- backend: cpu, threads ${FEAPREP_BENCH_THREADS:-0} (0 = all); zone 1.3% of the bounding-box diagonal"
+  echo "- load average: $load_before before, $load_after after the run"
+  echo "- backend: cpu, threads ${FEAPREP_BENCH_THREADS:-0} (0 = all), OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-unset}; zone 1.3% of the bounding-box diagonal"
   echo "- large part: $FEAPREP_LARGE_PART$([[ -f $FEAPREP_LARGE_PART ]] || echo ' (absent: skipped)')"
   echo "- raw: $(basename "$json")"
   echo

@@ -174,18 +174,20 @@ TEST(Simplify, TargetFacesAndPassLimitStopEarly) {
   EXPECT_EQ(t.passes, 2);
 }
 
+// anc101 (a machined part) at the default 0.1% volume tolerance: half-edge collapse stalls
+// early there, and general removal takes it further.
 TEST(Simplify, GeneralRemovalRemovesMore) {
   SimplifyOptions o;
-  o.volume_tol = 1;
   Loaded with, without;
-  load(part("tests/data/parts/fandisk.obj"), o, &with);
+  load(part("tests/data/parts/anc101.off"), o, &with);
   const SimplifySummary a = run_simplify(&with, o);
   o.general_removal = false;
-  load(part("tests/data/parts/fandisk.obj"), o, &without);
+  load(part("tests/data/parts/anc101.off"), o, &without);
   const SimplifySummary b = run_simplify(&without, o);
   EXPECT_GT(a.general_removals, 0);
   EXPECT_EQ(b.general_removals, 0);
   EXPECT_LT(a.faces_out, b.faces_out);
+  EXPECT_LE(a.max_zone_use, 1.0);
 }
 
 TEST(Simplify, VolumeBudgetHolds) {
