@@ -19,7 +19,7 @@ option(FEAPREP_BUILD_BENCH "Build the benchmarks in tests/bench (needs meshoptim
 # CGAL ships a FindOpenMesh.cmake that shadows OpenMesh's own config (FIELD-NOTES.md).
 find_package(OpenMesh REQUIRED NO_MODULE)
 find_package(Eigen3 REQUIRED NO_MODULE)
-find_package(OpenMP REQUIRED)
+find_package(Threads REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)

@@ -1,7 +1,6 @@
 // cpu_backend.cpp: the CPU reference backend. The loops here are the host-side twins of the
 // __kernel wrappers: load a candidate into private arrays, call collapse_math.h, store.
-#include <omp.h>
-
+#include "common/parallel_for.h"
 #include "kernels/backend.h"
 
 namespace feaprep::kernels {
@@ -79,7 +78,7 @@ namespace {
 
 class CpuBackend final : public Backend {
  public:
-  explicit CpuBackend(int threads) : threads_(threads > 0 ? threads : omp_get_max_threads()) {}
+  explicit CpuBackend(int threads) : threads_(resolve_threads(threads)) {}
 
   void evaluate(const std::vector<CandidateRow>& rows, const EvalOptions& options,
                 std::vector<RowResult>* results) override {
@@ -90,16 +89,15 @@ class CpuBackend final : public Backend {
       const int count = row.size(), n = row.valence;
       out.candidate.assign(count, CandidateResult{});
       out.zone_face.assign(row.zones.size() / 4, -1);
-      // Each candidate is independent (independent set): a static schedule keeps it simple
-      // and the results do not depend on the thread count.
-#pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
-      for (int c = 0; c < count; ++c) {
+      // Each candidate is independent (independent set) and writes only its own results, so
+      // they do not depend on the thread count.
+      parallel_for(count, threads_, 64, [&](long c) {
         const int z0 = row.zone_begin[c];
         out.candidate[c] = evaluate_candidate(
             n, row.open[c] != 0, row.allowed[c], &row.position[3 * c],
             &row.ring[3 * static_cast<size_t>(n) * c], row.zone_count(c), &row.zones[4 * z0],
             options, &out.zone_face[z0]);
-      }
+      });
     }
   }
   std::string name() const override { return "cpu"; }

@@ -2,6 +2,7 @@
 // Nothing is written unless every stage before the write succeeded; the write itself goes
 // to a temporary name first.
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 
@@ -41,7 +42,7 @@ struct SimplifyArgs {
   std::string backend = "cpu";
   std::vector<std::string> regions;
   double flip_angle = 80;
-  bool collapse_boundary = false, no_general = false, json = false, quiet = false;
+  bool collapse_boundary = false, no_general = false, json = false, quiet = false, verbose = false;
   long target_faces = 0;
   int max_passes = 0, threads = 0;
 };
@@ -135,6 +136,14 @@ int run(const SimplifyArgs& a) {
               << (rep.closed() ? "closed" : "open (" + std::to_string(rep.boundary_edges) + " boundary edges)")
               << ", " << rep.components << " component(s)\n"
               << sum.full() << "output    " << a.out << "\n";
+    if (a.verbose) {
+      std::cout << "pass  candidates  removed  faces_after  select  gather  kernels  apply (s)\n";
+      for (size_t i = 0; i < sum.pass_log.size(); ++i) {
+        const PassRecord& p = sum.pass_log[i];
+        std::printf("%4zu  %10ld  %7ld  %11ld  %6.3f  %6.3f  %7.3f  %6.3f\n", i + 1, p.candidates, p.removed,
+                    p.faces_after, p.t_select, p.t_gather, p.t_kernels, p.t_apply);
+      }
+    }
   }
   return 0;
 }
@@ -179,6 +188,7 @@ std::function<int()> add_simplify_command(CLI::App& app) {
   c->add_option("--threads", a->threads, "CPU threads (0: all)")->capture_default_str();
   c->add_flag("--json", a->json, "print the summary as one JSON object on stdout");
   c->add_flag("--quiet", a->quiet, "print nothing on success");
+  c->add_flag("--verbose", a->verbose, "also print one line per pass (counts and phase times)");
   return [a] { return run(*a); };
 }
 

@@ -4,4 +4,4 @@ add_library(feaprep_simplify
   batch.cpp pass.cpp apply_collapse.cpp general_removal.cpp simplify.cpp
   criteria/link_condition.cpp criteria/self_intersection.cpp)
 target_link_libraries(feaprep_simplify PUBLIC feaprep_common feaprep_kernels OpenMeshCore
-                      PRIVATE OpenMP::OpenMP_CXX)
+                      PRIVATE Threads::Threads)

@@ -1,6 +1,7 @@
 // curvature.cpp: see curvature.h.
 #include "simplify/curvature.h"
 
+#include "common/parallel_for.h"
 #include "kernels/collapse_math.h"
 
 namespace feaprep {
@@ -23,36 +24,44 @@ int ring_halfedges(const Mesh& m, Mesh::VertexHandle v, Mesh::HalfedgeHandle* ou
   return n;
 }
 
-void survey_vertices(const Surface& s, const std::vector<OpenMesh::Vec3d>& face_normal,
+void survey_vertices(const Surface& s, const std::vector<int>& vertices, const std::vector<std::uint8_t>& stuck,
                      bool collapse_boundary, int threads, VertexSurvey* out) {
   const Mesh& m = s.mesh;
-  const int nv = static_cast<int>(m.n_vertices());
-  out->curvature.assign(nv, 0.0);
-  out->allowed.assign(nv, 0u);
-#pragma omp parallel for schedule(dynamic, 1024) num_threads(threads)
-  for (int i = 0; i < nv; ++i) {
+  out->curvature.resize(m.n_vertices(), 0.0);
+  out->allowed.resize(m.n_vertices(), 0u);
+  const int count = static_cast<int>(vertices.size());
+  parallel_for(count, threads, 4096, [&](long t) {
+    const int i = vertices[t];
+    out->allowed[i] = 0;
     const Mesh::VertexHandle v(i);
-    if (m.status(v).deleted() || m.is_isolated(v)) continue;
+    if (stuck[i] || m.is_isolated(v)) return;
     Mesh::HalfedgeHandle h[FEAPREP_MAX_VALENCE];
     const int n = ring_halfedges(m, v, h, FEAPREP_MAX_VALENCE);
-    if (n < 3) continue;
+    if (n < 3) return;
     const bool open = m.is_boundary(h[n - 1]);
-    if (open && (!collapse_boundary || n < 3)) continue;
+    if (open && !collapse_boundary) return;
+    // unit normals of the ring faces, f_k = (v, u_k, u_{k+1})
+    const OpenMesh::Vec3d pv = m.point(v);
+    OpenMesh::Vec3d u[FEAPREP_MAX_VALENCE], nrm[FEAPREP_MAX_VALENCE];
+    for (int k = 0; k < n; ++k) u[k] = m.point(m.to_vertex_handle(h[k]));
     const int nf = open ? n - 1 : n;
+    for (int k = 0; k < nf; ++k) {
+      nrm[k] = (u[k] - pv) % (u[k + 1 == n ? 0 : k + 1] - pv);
+      const double l = nrm[k].norm();
+      if (l > 0) nrm[k] /= l;
+    }
     double curv = 0;
     int transitions = 0;
     std::uint32_t region_edges = 0;
     // interior ring edges (v, u_k): between f_{k-1} and f_k
     for (int k = open ? 1 : 0; k < (open ? n - 1 : n); ++k) {
-      const Mesh::FaceHandle fa = m.face_handle(h[k == 0 ? n - 1 : k - 1]);
-      const Mesh::FaceHandle fb = m.face_handle(h[k]);
-      curv += 1.0 - (face_normal[fa.idx()] | face_normal[fb.idx()]);
-      if (m.property(s.region, fa) != m.property(s.region, fb)) {
+      const int km = k == 0 ? n - 1 : k - 1;
+      curv += 1.0 - (nrm[km] | nrm[k]);
+      if (m.property(s.region, m.face_handle(h[km])) != m.property(s.region, m.face_handle(h[k]))) {
         ++transitions;
         region_edges |= 1u << k;
       }
     }
-    (void)nf;
     std::uint32_t allowed = 0;
     if (open) {
       if (transitions == 0) allowed = 1u | (1u << (n - 1));  // along the surface boundary only
@@ -63,7 +72,10 @@ void survey_vertices(const Surface& s, const std::vector<OpenMesh::Vec3d>& face_
     }
     out->curvature[i] = curv;
     out->allowed[i] = allowed;
-  }
+  });
+  out->eligible.clear();
+  for (int i : vertices)
+    if (out->allowed[i]) out->eligible.push_back(i);
 }
 
 }  // namespace feaprep

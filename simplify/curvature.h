@@ -16,18 +16,19 @@ namespace feaprep {
 int ring_halfedges(const Mesh& m, Mesh::VertexHandle v, Mesh::HalfedgeHandle* out, int max);
 
 struct VertexSurvey {
-  std::vector<double> curvature;      // per vertex idx; see survey_vertices
+  std::vector<double> curvature;      // per vertex idx (written for surveyed vertices only)
   std::vector<std::uint32_t> allowed; // per vertex idx: bit k = collapse into u_k allowed; 0 = locked
+  std::vector<int> eligible;          // the surveyed vertices with allowed != 0, ascending
 };
 
+// Surveys the given live vertices (ascending idx) that are not stuck.
 // Curvature of v: sum over its ring edges of (1 - cos theta_e), theta_e the angle between the
 // normals of the edge's two faces: 0 on a plane, about 1 per right-angle edge. A vertex is
-// locked (allowed = 0) when deleted, of valence < 3 or > FEAPREP_MAX_VALENCE, on a surface
-// boundary without collapse_boundary (with it, it may move only along the boundary), at a
-// meeting of more than two regions or a surface boundary meeting a region boundary. On a
-// boundary between two regions it may only collapse along that boundary. face_normal holds
-// the unit normal of every live face (by idx).
-void survey_vertices(const Surface& s, const std::vector<OpenMesh::Vec3d>& face_normal,
+// locked (allowed = 0) when of valence < 3 or > FEAPREP_MAX_VALENCE, on a surface boundary
+// without collapse_boundary (with it, it may move only along the boundary), at a meeting of
+// more than two regions or of a surface boundary and a region boundary. On a boundary between
+// two regions it may only collapse along that boundary.
+void survey_vertices(const Surface& s, const std::vector<int>& vertices, const std::vector<std::uint8_t>& stuck,
                      bool collapse_boundary, int threads, VertexSurvey* out);
 
 }  // namespace feaprep

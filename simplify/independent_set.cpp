@@ -8,23 +8,25 @@
 namespace feaprep {
 
 std::vector<int> greedy_independent_set(const Mesh& m, const std::vector<double>& curvature,
-                                        const std::vector<std::uint32_t>& allowed) {
-  std::vector<int> order;
-  order.reserve(allowed.size());
-  for (int i = 0; i < static_cast<int>(allowed.size()); ++i)
-    if (allowed[i]) order.push_back(i);
+                                        std::vector<int> order, std::vector<std::uint8_t>* blocked) {
   // (curvature, index): a total order, so the set is the same on every run
   std::sort(order.begin(), order.end(), [&](int a, int b) {
     return curvature[a] != curvature[b] ? curvature[a] < curvature[b] : a < b;
   });
-  std::vector<char> blocked(allowed.size(), 0);
-  std::vector<int> chosen;
+  std::vector<std::uint8_t>& mark = *blocked;
+  mark.resize(m.n_vertices(), 0);
+  std::vector<int> chosen, touched;
   for (int i : order) {
-    if (blocked[i]) continue;
+    if (mark[i]) continue;
     chosen.push_back(i);
-    blocked[i] = 1;
-    for (auto u : m.vv_range(Mesh::VertexHandle(i))) blocked[u.idx()] = 1;
+    mark[i] = 1;
+    touched.push_back(i);
+    for (auto u : m.vv_range(Mesh::VertexHandle(i))) {
+      if (!mark[u.idx()]) touched.push_back(u.idx());
+      mark[u.idx()] = 1;
+    }
   }
+  for (int i : touched) mark[i] = 0;
   return chosen;
 }
 

@@ -2,6 +2,7 @@
 #include "common/error.h"
 #include "simplify/pass.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include "simplify/criteria/link_condition.h"
@@ -13,25 +14,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-// Unit normals of every live face, by idx (for curvature and master values on the CPU).
-std::vector<OpenMesh::Vec3d> unit_face_normals(const Mesh& m, int threads) {
-  const int nf = static_cast<int>(m.n_faces());
-  std::vector<OpenMesh::Vec3d> n(nf, OpenMesh::Vec3d(0, 0, 0));
-#pragma omp parallel for schedule(static) num_threads(threads)
-  for (int f = 0; f < nf; ++f) {
-    const Mesh::FaceHandle fh(f);
-    if (m.status(fh).deleted()) continue;
-    auto he = m.halfedge_handle(fh);
-    const auto& a = m.point(m.from_vertex_handle(he));
-    const auto& b = m.point(m.to_vertex_handle(he));
-    const auto& c = m.point(m.to_vertex_handle(m.next_halfedge_handle(he)));
-    OpenMesh::Vec3d v = (b - a) % (c - a);
-    const double l = v.norm();
-    n[f] = l > 0 ? v / l : v;
-  }
-  return n;
 }
 
 // Mean edge length of the live faces (grid cell size).
@@ -81,15 +63,16 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
 
   // 1. survey, sort, independent set
   auto t0 = Clock::now();
-  const std::vector<OpenMesh::Vec3d> normals = unit_face_normals(m, st->threads);
-  VertexSurvey survey;
-  survey_vertices(s, normals, options.collapse_boundary, st->threads, &survey);
-  // vertices that no removal could take last time, and whose ring has not changed since, would
-  // give the same answer again: leave them out (and let their neighbours be candidates)
+  // only live vertices are surveyed; vertices that no removal could take last time, and whose
+  // ring has not changed since, would give the same answer again: they are left out (which
+  // lets their neighbours be candidates)
   st->stuck.resize(m.n_vertices(), 0);
-  for (size_t i = 0; i < survey.allowed.size(); ++i)
-    if (st->stuck[i]) survey.allowed[i] = 0;
-  const std::vector<int> chosen = greedy_independent_set(m, survey.curvature, survey.allowed);
+  st->live.erase(std::remove_if(st->live.begin(), st->live.end(),
+                                [&](int i) { return m.status(Mesh::VertexHandle(i)).deleted(); }),
+                 st->live.end());
+  VertexSurvey& survey = st->survey;
+  survey_vertices(s, st->live, st->stuck, options.collapse_boundary, st->threads, &survey);
+  const std::vector<int> chosen = greedy_independent_set(m, survey.curvature, survey.eligible, &st->blocked);
   res.candidates = static_cast<long>(chosen.size());
   res.t_select = seconds_since(t0);
 
@@ -98,7 +81,11 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
   st->zones.index_by_face(static_cast<long>(m.n_faces()));
   PassCandidates pc;
   gather_candidates(s, st->zones, chosen, survey.allowed, &pc);
-  st->grid.build(m, 2.0 * mean_edge_length(m), 2 * st->live_faces + 4096);
+  // The grid is rebuilt when its faces have grown (4x fewer faces: edges about 2x longer) or
+  // when the copies of changed faces outnumber the live faces.
+  if (st->grid.faces_at_build() == 0 || st->live_faces * 4 < st->grid.faces_at_build() ||
+      st->grid.added_since_build() > 4 * st->live_faces)
+    st->grid.build(m, mean_edge_length(m), 2 * st->live_faces + 4096);
   res.t_gather = seconds_since(t0);
 
   // 3. kernels
@@ -126,6 +113,10 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
     const int nf = c.open ? c.n - 1 : c.n;
     for (int k = 0; k < nf; ++k) replaced[k] = m.face_handle(h[k]);
 
+    // a flat ring re-tiles its own polygon: no intersection test needed (ring_is_flat)
+    Vec3 ring_points[FEAPREP_MAX_VALENCE];
+    for (int k = 0; k < c.n; ++k) ring_points[k] = m.point(m.to_vertex_handle(h[k]));
+    const bool flat = ring_is_flat(m.point(c.v), ring_points, c.n, st->eps);
     int first_refusal = 0;  // 1 volume, 2 topology, 3 intersection
     bool done = false;
     for (int e = 0; e < r.n_edges && !done; ++e) {
@@ -143,7 +134,7 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
               st->region_faces[m.property(s.region, replaced[k])] <= 1)
             refusal = 2;
       }
-      if (!refusal) {
+      if (!refusal && !flat) {
         collapse_triangles(m, c, h, j, &fresh);
         if (new_faces_intersect(m, st->grid, fresh, replaced, nf, st->eps)) refusal = 3;
       }

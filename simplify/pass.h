@@ -10,6 +10,7 @@
 #include "kernels/backend.h"
 #include "simplify/criteria/self_intersection.h"
 #include "simplify/criteria/volume_budget.h"
+#include "simplify/curvature.h"
 #include "simplify/error_zones.h"
 #include "simplify/mesh.h"
 #include "simplify/simplify.h"
@@ -28,6 +29,9 @@ struct PassState {
   long live_faces = 0, live_vertices = 0;
   bool general_on = false;         // general removal enabled for this pass
   std::vector<std::uint8_t> stuck; // per vertex: no removal possible until its ring changes
+  std::vector<int> live;           // idx of the live vertices, ascending
+  std::vector<std::uint8_t> blocked;  // scratch for the independent set
+  VertexSurvey survey;             // scratch for the survey
   int threads = 1;
 };
 
@@ -62,8 +66,10 @@ struct PassCandidates {
 
 // independent_set.cpp: greedy independent set over vertices sorted by (curvature, idx) among
 // those with allowed != 0; no two chosen vertices are 1-ring neighbours.
+// eligible: vertex idx in ascending order; blocked: scratch per vertex idx, all 0 on entry
+// and on return.
 std::vector<int> greedy_independent_set(const Mesh& m, const std::vector<double>& curvature,
-                                        const std::vector<std::uint32_t>& allowed);
+                                        std::vector<int> eligible, std::vector<std::uint8_t>* blocked);
 
 // batch.cpp: rings and zones of the chosen vertices, packed into rows of equal valence.
 void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vector<int>& chosen,

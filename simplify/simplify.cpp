@@ -7,9 +7,8 @@
 #include <fstream>
 #include <sstream>
 
-#include <omp.h>
-
 #include "common/error.h"
+#include "common/parallel_for.h"
 #include "simplify/pass.h"
 
 namespace feaprep {
@@ -121,9 +120,10 @@ SimplifySummary simplify(Surface* s, const std::vector<double>& radii, const Sim
 
   PassState st;
   st.s = s;
-  st.threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+  st.threads = resolve_threads(options.threads);
   st.zones.init(*s, radii);
   st.live_faces = sum.faces_in;
+  for (auto v : m.vertices()) st.live.push_back(v.idx());
   st.live_vertices = sum.vertices_in;
   st.eval.cos_max_flip = std::cos(options.max_flip_angle_deg * M_PI / 180.0);
   st.eval.min_area_ratio = options.min_area_ratio;
@@ -162,6 +162,8 @@ SimplifySummary simplify(Surface* s, const std::vector<double>& radii, const Sim
     sum.t_kernels += r.t_kernels;
     sum.t_apply += r.t_apply;
     sum.t_general += r.t_general;
+    sum.pass_log.push_back({r.candidates, r.removed(), st.live_faces, r.t_select, r.t_gather, r.t_kernels,
+                            r.t_apply + r.t_general});
     if (r.target_reached || (options.target_faces > 0 && st.live_faces <= options.target_faces)) {
       sum.termination = Termination::TargetReached;
       break;

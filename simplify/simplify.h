@@ -60,6 +60,12 @@ struct SimplifyOptions {
 enum class Termination { NothingRemovable, TargetReached, PassLimit };
 const char* to_string(Termination t);
 
+// One row per pass.
+struct PassRecord {
+  long candidates = 0, removed = 0, faces_after = 0;
+  double t_select = 0, t_gather = 0, t_kernels = 0, t_apply = 0;
+};
+
 struct SimplifySummary {
   std::string backend = "cpu";
   int threads_requested = 0, threads_used = -1;
@@ -85,6 +91,7 @@ struct SimplifySummary {
   double t_apply = 0;    // CPU tests and applying collapses
   double t_general = 0;  // general removal
   double t_total = 0;
+  std::vector<PassRecord> pass_log;
 
   std::string brief() const;  // one line
   std::string full() const;   // a short multi-line report

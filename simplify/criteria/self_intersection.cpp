@@ -207,6 +207,34 @@ bool triangles_conflict(const TriRef& a, const TriRef& b, double eps) {
   return true;
 }
 
+namespace {
+float round_down(double x) {
+  float f = static_cast<float>(x);
+  return f > x ? std::nextafter(f, -INFINITY) : f;
+}
+float round_up(double x) {
+  float f = static_cast<float>(x);
+  return f < x ? std::nextafter(f, INFINITY) : f;
+}
+}  // namespace
+
+BoxedFace FaceGrid::boxed(const Mesh& m, Mesh::FaceHandle f) {
+  BoxedFace b;
+  b.face = f.idx();
+  auto he = m.halfedge_handle(f);
+  Vec3 lo = m.point(m.to_vertex_handle(he)), hi = lo;
+  for (int k = 0; k < 2; ++k) {
+    he = m.next_halfedge_handle(he);
+    lo.minimize(m.point(m.to_vertex_handle(he)));
+    hi.maximize(m.point(m.to_vertex_handle(he)));
+  }
+  for (int c = 0; c < 3; ++c) {
+    b.lo[c] = round_down(lo[c]);
+    b.hi[c] = round_up(hi[c]);
+  }
+  return b;
+}
+
 void FaceGrid::build(const Mesh& m, double cell, long max_cells) {
   Vec3 lo(INFINITY, INFINITY, INFINITY), hi(-INFINITY, -INFINITY, -INFINITY);
   for (auto v : m.vertices()) {
@@ -231,24 +259,23 @@ void FaceGrid::build(const Mesh& m, double cell, long max_cells) {
   nodes_.clear();
   stamp_.assign(m.n_faces(), 0u);
   query_ = 0;
-  // counting sort of (cell, face) pairs
-  auto each_cell = [&](Mesh::FaceHandle f, auto&& fn) {
-    Vec3 flo(INFINITY, INFINITY, INFINITY), fhi(-INFINITY, -INFINITY, -INFINITY);
-    for (auto v : m.fv_range(f)) {
-      flo.minimize(m.point(v));
-      fhi.maximize(m.point(v));
-    }
+  // boxes of the live faces, then a counting sort of (cell, face) pairs
+  std::vector<BoxedFace> boxes;
+  boxes.reserve(m.n_faces());
+  for (auto f : m.faces()) boxes.push_back(boxed(m, f));
+  faces_at_build_ = static_cast<long>(boxes.size());
+  auto each_cell = [&](const BoxedFace& b, auto&& fn) {
     int c0[3], c1[3];
-    cell_range(flo, fhi, c0, c1);
+    cell_range(Vec3(b.lo[0], b.lo[1], b.lo[2]), Vec3(b.hi[0], b.hi[1], b.hi[2]), c0, c1);
     for (int z = c0[2]; z <= c1[2]; ++z)
       for (int y = c0[1]; y <= c1[1]; ++y)
         for (int x = c0[0]; x <= c1[0]; ++x) fn(cell_index(x, y, z));
   };
-  for (auto f : m.faces()) each_cell(f, [&](long c) { ++start_[c + 1]; });
+  for (const auto& b : boxes) each_cell(b, [&](long c) { ++start_[c + 1]; });
   for (long c = 0; c < cells; ++c) start_[c + 1] += start_[c];
   items_.resize(start_[cells]);
   std::vector<int> fill(start_.begin(), start_.end() - 1);
-  for (auto f : m.faces()) each_cell(f, [&](long c) { items_[fill[c]++] = f.idx(); });
+  for (const auto& b : boxes) each_cell(b, [&](long c) { items_[fill[c]++] = b; });
 }
 
 void FaceGrid::cell_range(const Vec3& lo, const Vec3& hi, int* c0, int* c1) const {
@@ -259,20 +286,27 @@ void FaceGrid::cell_range(const Vec3& lo, const Vec3& hi, int* c0, int* c1) cons
 }
 
 void FaceGrid::add(const Mesh& m, Mesh::FaceHandle f) {
-  Vec3 lo(INFINITY, INFINITY, INFINITY), hi(-INFINITY, -INFINITY, -INFINITY);
-  for (auto v : m.fv_range(f)) {
-    lo.minimize(m.point(v));
-    hi.maximize(m.point(v));
-  }
+  const BoxedFace b = boxed(m, f);
   int c0[3], c1[3];
-  cell_range(lo, hi, c0, c1);
+  cell_range(Vec3(b.lo[0], b.lo[1], b.lo[2]), Vec3(b.hi[0], b.hi[1], b.hi[2]), c0, c1);
   for (int z = c0[2]; z <= c1[2]; ++z)
     for (int y = c0[1]; y <= c1[1]; ++y)
       for (int x = c0[0]; x <= c1[0]; ++x) {
         const long c = cell_index(x, y, z);
-        nodes_.push_back({f.idx(), head_[c]});
+        nodes_.push_back({b, head_[c]});
         head_[c] = static_cast<int>(nodes_.size()) - 1;
       }
+}
+
+bool ring_is_flat(const Vec3& v, const Vec3* ring, int n, double eps) {
+  Vec3 normal(0, 0, 0);
+  for (int k = 0; k < n; ++k) normal += (ring[k] - v) % (ring[(k + 1) % n] - v);
+  const double len = normal.norm();
+  if (!(len > 0)) return false;
+  normal /= len;
+  for (int k = 0; k < n; ++k)
+    if (std::fabs(normal | (ring[k] - v)) > eps) return false;
+  return true;
 }
 
 bool new_faces_intersect(const Mesh& m, FaceGrid& grid, const std::vector<TriRef>& fresh,
