@@ -25,16 +25,21 @@ int ring_halfedges(const Mesh& m, Mesh::VertexHandle v, Mesh::HalfedgeHandle* ou
 }
 
 void survey_vertices(const Surface& s, const std::vector<int>& vertices, const std::vector<std::uint8_t>& stuck,
-                     bool collapse_boundary, int threads, VertexSurvey* out) {
+                     std::vector<std::uint8_t>* dirty, bool collapse_boundary, int threads, VertexSurvey* out) {
   const Mesh& m = s.mesh;
   out->curvature.resize(m.n_vertices(), 0.0);
   out->allowed.resize(m.n_vertices(), 0u);
-  const int count = static_cast<int>(vertices.size());
+  dirty->resize(m.n_vertices(), 1);
+  std::vector<int> todo;
+  for (int i : vertices)
+    if ((*dirty)[i] && !stuck[i]) todo.push_back(i);
+  const int count = static_cast<int>(todo.size());
   parallel_for(count, threads, 4096, [&](long t) {
-    const int i = vertices[t];
+    const int i = todo[t];
+    (*dirty)[i] = 0;
     out->allowed[i] = 0;
     const Mesh::VertexHandle v(i);
-    if (stuck[i] || m.is_isolated(v)) return;
+    if (m.is_isolated(v)) return;
     Mesh::HalfedgeHandle h[FEAPREP_MAX_VALENCE];
     const int n = ring_halfedges(m, v, h, FEAPREP_MAX_VALENCE);
     if (n < 3) return;
@@ -75,7 +80,7 @@ void survey_vertices(const Surface& s, const std::vector<int>& vertices, const s
   });
   out->eligible.clear();
   for (int i : vertices)
-    if (out->allowed[i]) out->eligible.push_back(i);
+    if (out->allowed[i] && !stuck[i]) out->eligible.push_back(i);
 }
 
 }  // namespace feaprep

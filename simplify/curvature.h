@@ -21,7 +21,9 @@ struct VertexSurvey {
   std::vector<int> eligible;          // the surveyed vertices with allowed != 0, ascending
 };
 
-// Surveys the given live vertices (ascending idx) that are not stuck.
+// Surveys the given live vertices (ascending idx) whose ring changed since their last survey
+// (dirty; cleared here): the survey of a vertex depends on its 1-ring only, so the others keep
+// their values. eligible: the live vertices with allowed != 0 that are not stuck.
 // Curvature of v: sum over its ring edges of (1 - cos theta_e), theta_e the angle between the
 // normals of the edge's two faces: 0 on a plane, about 1 per right-angle edge. A vertex is
 // locked (allowed = 0) when of valence < 3 or > FEAPREP_MAX_VALENCE, on a surface boundary
@@ -29,6 +31,6 @@ struct VertexSurvey {
 // more than two regions or of a surface boundary and a region boundary. On a boundary between
 // two regions it may only collapse along that boundary.
 void survey_vertices(const Surface& s, const std::vector<int>& vertices, const std::vector<std::uint8_t>& stuck,
-                     bool collapse_boundary, int threads, VertexSurvey* out);
+                     std::vector<std::uint8_t>* dirty, bool collapse_boundary, int threads, VertexSurvey* out);
 
 }  // namespace feaprep

@@ -144,7 +144,10 @@ GeneralOutcome try_general_removal(PassState* st, const SimplifyOptions& options
   // apply: delete v with its faces, fill the hole
   std::vector<int> origin_of(n);
   for (int k = 0; k < n; ++k) origin_of[k] = m.property(st->s->original_face, old_face[k]);
-  for (int k = 0; k < n; ++k) st->stuck[uh[k].idx()] = 0;  // their rings change
+  for (int k = 0; k < n; ++k) {  // their rings change
+    st->stuck[uh[k].idx()] = 0;
+    st->dirty[uh[k].idx()] = 1;
+  }
   m.delete_vertex(c.v, false);
   Mesh::FaceHandle made[FEAPREP_MAX_VALENCE];
   for (int t = 0; t < tr.count; ++t) {

@@ -51,7 +51,11 @@ void collapse_triangles(const Mesh& m, const Candidate& c, const Mesh::HalfedgeH
 // The ring of c is about to change: its vertices may be removable again.
 void unstick_ring(PassState* st, const Candidate& c, const Mesh::HalfedgeHandle* h) {
   const Mesh& m = st->s->mesh;
-  for (int k = 0; k < c.n; ++k) st->stuck[m.to_vertex_handle(h[k]).idx()] = 0;
+  for (int k = 0; k < c.n; ++k) {
+    const int u = m.to_vertex_handle(h[k]).idx();
+    st->stuck[u] = 0;
+    st->dirty[u] = 1;
+  }
 }
 
 }  // namespace
@@ -71,7 +75,7 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
                                 [&](int i) { return m.status(Mesh::VertexHandle(i)).deleted(); }),
                  st->live.end());
   VertexSurvey& survey = st->survey;
-  survey_vertices(s, st->live, st->stuck, options.collapse_boundary, st->threads, &survey);
+  survey_vertices(s, st->live, st->stuck, &st->dirty, options.collapse_boundary, st->threads, &survey);
   const std::vector<int> chosen = greedy_independent_set(m, survey.curvature, survey.eligible, &st->blocked);
   res.candidates = static_cast<long>(chosen.size());
   res.t_select = seconds_since(t0);
@@ -85,7 +89,7 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
   // when the copies of changed faces outnumber the live faces.
   if (st->grid.faces_at_build() == 0 || st->live_faces * 4 < st->grid.faces_at_build() ||
       st->grid.added_since_build() > 4 * st->live_faces)
-    st->grid.build(m, mean_edge_length(m), 2 * st->live_faces + 4096);
+    st->grid.build(m, mean_edge_length(m), 2 * st->live_faces + 4096, st->threads);
   res.t_gather = seconds_since(t0);
 
   // 3. kernels
@@ -115,7 +119,8 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
 
     // a flat ring re-tiles its own polygon: no intersection test needed (ring_is_flat)
     Vec3 ring_points[FEAPREP_MAX_VALENCE];
-    for (int k = 0; k < c.n; ++k) ring_points[k] = m.point(m.to_vertex_handle(h[k]));
+    const double* rp = &row.ring[3 * static_cast<size_t>(c.n) * c.index];
+    for (int k = 0; k < c.n; ++k) ring_points[k] = Vec3(rp[3 * k], rp[3 * k + 1], rp[3 * k + 2]);
     const bool flat = ring_is_flat(m.point(c.v), ring_points, c.n, st->eps);
     int first_refusal = 0;  // 1 volume, 2 topology, 3 intersection
     bool done = false;

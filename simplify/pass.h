@@ -29,6 +29,7 @@ struct PassState {
   long live_faces = 0, live_vertices = 0;
   bool general_on = false;         // general removal enabled for this pass
   std::vector<std::uint8_t> stuck; // per vertex: no removal possible until its ring changes
+  std::vector<std::uint8_t> dirty; // per vertex: ring changed since its last survey
   std::vector<int> live;           // idx of the live vertices, ascending
   std::vector<std::uint8_t> blocked;  // scratch for the independent set
   VertexSurvey survey;             // scratch for the survey

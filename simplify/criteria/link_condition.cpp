@@ -3,11 +3,42 @@
 
 namespace feaprep {
 
-bool collapse_topology_ok(Mesh& m, Mesh::HalfedgeHandle h) {
-  if (!m.is_collapse_ok(h)) return false;
+bool collapse_topology_ok(const Mesh& m, Mesh::HalfedgeHandle h) {
+  // OpenMesh's is_collapse_ok tags the rings in the mesh (it writes); this read-only version
+  // applies the same rules (TriConnectivity::is_collapse_ok, OpenMesh 9).
+  const Mesh::HalfedgeHandle o = m.opposite_halfedge_handle(h);
   const Mesh::VertexHandle v = m.from_vertex_handle(h), d = m.to_vertex_handle(h);
+  Mesh::VertexHandle vl, vr;
+  if (!m.is_boundary(h)) {
+    vl = m.to_vertex_handle(m.next_halfedge_handle(h));
+    // the edges d-vl and vl-v must not both be boundary edges
+    if (m.is_boundary(m.opposite_halfedge_handle(m.next_halfedge_handle(h))) &&
+        m.is_boundary(m.opposite_halfedge_handle(m.prev_halfedge_handle(h))))
+      return false;
+  }
+  if (!m.is_boundary(o)) {
+    vr = m.to_vertex_handle(m.next_halfedge_handle(o));
+    if (m.is_boundary(m.opposite_halfedge_handle(m.next_halfedge_handle(o))) &&
+        m.is_boundary(m.opposite_halfedge_handle(m.prev_halfedge_handle(o))))
+      return false;
+  }
+  if (vl.is_valid() && vl == vr) return false;
+  // an edge between two boundary vertices must be a boundary edge
+  if (m.is_boundary(v) && m.is_boundary(d) && !m.is_boundary(h) && !m.is_boundary(o)) return false;
+  // link condition: the 1-rings of v and d share only vl and vr
+  Mesh::VertexHandle ring[64];
+  int n = 0;
+  for (auto u : m.vv_range(v)) {
+    if (n == 64) return false;
+    ring[n++] = u;
+  }
+  for (auto u : m.vv_range(d)) {
+    if (u == vl || u == vr) continue;
+    for (int k = 0; k < n; ++k)
+      if (ring[k] == u) return false;
+  }
   // Faces around v that survive become (d, a, b): the face across their edge (a, b) must
-  // not be (b, a, d).
+  // not be (b, a, d) (two faces on top of each other).
   for (auto he : m.voh_range(v)) {
     if (m.is_boundary(he)) continue;
     const Mesh::HalfedgeHandle link = m.next_halfedge_handle(he);  // a -> b

@@ -6,11 +6,11 @@
 
 namespace feaprep {
 
-// Half-edge collapse h (v -> d): OpenMesh's is_collapse_ok (the link condition: the 1-rings
-// of v and d share exactly the two vertices opposite the edge; no boundary short cuts), plus
-// no new face may duplicate an existing one with the opposite orientation (a "pillow": two
-// faces mapped on top of each other), which the link condition misses on a tetrahedron.
-bool collapse_topology_ok(Mesh& m, Mesh::HalfedgeHandle h);
+// Half-edge collapse h (v -> d): the rules of OpenMesh's is_collapse_ok (the link condition:
+// the 1-rings of v and d share exactly the two vertices opposite the edge; no boundary short
+// cuts), read-only, plus: no new face may duplicate an existing one with the opposite
+// orientation (a "pillow": two faces mapped on top of each other).
+bool collapse_topology_ok(const Mesh& m, Mesh::HalfedgeHandle h);
 
 // General removal: a new edge (a, b) of the re-triangulation must not exist already.
 bool edge_exists(const Mesh& m, Mesh::VertexHandle a, Mesh::VertexHandle b);

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/parallel_for.h"
 #include "kernels/collapse_math.h"
 
 namespace feaprep {
@@ -235,7 +236,7 @@ BoxedFace FaceGrid::boxed(const Mesh& m, Mesh::FaceHandle f) {
   return b;
 }
 
-void FaceGrid::build(const Mesh& m, double cell, long max_cells) {
+void FaceGrid::build(const Mesh& m, double cell, long max_cells, int threads) {
   Vec3 lo(INFINITY, INFINITY, INFINITY), hi(-INFINITY, -INFINITY, -INFINITY);
   for (auto v : m.vertices()) {
     lo.minimize(m.point(v));
@@ -260,9 +261,12 @@ void FaceGrid::build(const Mesh& m, double cell, long max_cells) {
   stamp_.assign(m.n_faces(), 0u);
   query_ = 0;
   // boxes of the live faces, then a counting sort of (cell, face) pairs
-  std::vector<BoxedFace> boxes;
-  boxes.reserve(m.n_faces());
-  for (auto f : m.faces()) boxes.push_back(boxed(m, f));
+  std::vector<int> live;
+  live.reserve(m.n_faces());
+  for (auto f : m.faces()) live.push_back(f.idx());
+  std::vector<BoxedFace> boxes(live.size());
+  parallel_for(static_cast<long>(live.size()), threads, 8192,
+               [&](long i) { boxes[i] = boxed(m, Mesh::FaceHandle(live[i])); });
   faces_at_build_ = static_cast<long>(boxes.size());
   auto each_cell = [&](const BoxedFace& b, auto&& fn) {
     int c0[3], c1[3];

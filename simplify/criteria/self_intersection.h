@@ -40,7 +40,7 @@ class FaceGrid {
  public:
   // Indexes every live face of m in cells of about `cell` (enlarged so that the grid has at
   // most about max_cells cells).
-  void build(const Mesh& m, double cell, long max_cells);
+  void build(const Mesh& m, double cell, long max_cells, int threads);
   // Makes f findable at its current position (after a collapse changed it, or a new face).
   void add(const Mesh& m, Mesh::FaceHandle f);
   // Faces added since the last build (stale copies pile up; rebuild when there are many).
