@@ -15,8 +15,8 @@ class Backend {
  public:
   virtual ~Backend() = default;
   // Evaluates every candidate of every row: edge choice, flip and volume, zone tests.
-  virtual void evaluate(const std::vector<CandidateRow>& rows, const EvalOptions& options,
-                        std::vector<RowResult>* results) = 0;
+  virtual void evaluate(const std::vector<CandidateRow>& rows, const ZoneTable& zones,
+                        const EvalOptions& options, std::vector<RowResult>* results) = 0;
   virtual std::string name() const = 0;
   virtual int threads_used() const = 0;
 };
@@ -25,15 +25,16 @@ class Backend {
 std::unique_ptr<Backend> make_cpu_backend(int threads);
 
 // The full evaluation of one candidate, shared by the backends' host-side fallbacks and by
-// the tests: n = valence, ring = 3n doubles, zones = 4 doubles each; zone_face receives the
-// new face slot of each zone for the chosen edge.
+// the tests: n = valence, ring = 3n doubles, zone_id / zone_hint as in CandidateRow;
+// zone_face receives the new face slot of each zone for the chosen edge.
 CandidateResult evaluate_candidate(int n, bool open, std::uint32_t allowed, const double* v,
-                                   const double* ring, int n_zones, const double* zones,
+                                   const double* ring, int n_zones, const int* zone_id,
+                                   const std::int8_t* zone_hint, const ZoneTable& zones,
                                    const EvalOptions& options, int* zone_face);
 
 // Zone slots for a given destination slot (used when the CPU falls back to a lower-ranked
 // edge). Returns false when some zone would be lost.
-bool zone_faces_for(int n, bool open, const double* ring, int dest_slot, int n_zones,
-                    const double* zones, int* zone_face);
+bool zone_faces_for(int n, bool open, const double* ring, int dest_slot, int n_zones, const int* zone_id,
+                    const std::int8_t* zone_hint, const ZoneTable& zones, int* zone_face);
 
 }  // namespace feaprep::kernels

@@ -204,13 +204,21 @@ FP_FN int fp_sphere_box_overlap(real3 c, real r, real3 a, real3 b, real3 t) {
 }
 
 /* Zone test for one error zone (center c, radius r) and the collapse into u_j (paper 5.5,
- * intersect2D then intersect3D): the surviving face slot k whose new triangle
- * (u_j, u_k, u_{k+1}) is nearest to c among those the sphere intersects, or -1 when the
- * zone would be lost. Ties go to the lower slot. */
-FP_FN int fp_zone_face(int n, int open, const real3* ring, int j, real3 c, real r) {
+ * intersect2D then intersect3D): a surviving face slot k whose new triangle
+ * (u_j, u_k, u_{k+1}) the sphere intersects, or -1 when the zone would be lost. hint is the
+ * slot of the zone's current face (-1: none): when that face survives and still meets the
+ * zone, the zone stays there (one test instead of n - 2); otherwise the nearest intersecting
+ * new triangle is taken, ties to the lower slot. */
+FP_FN int fp_zone_face(int n, int open, const real3* ring, int j, real3 c, real r, int hint) {
+  real r2 = r * r;
+  if (hint >= 0 && fp_face_survives(n, open, j, hint)) {
+    int hp = hint == n - 1 ? 0 : hint + 1;
+    if (fp_sphere_box_overlap(c, r, ring[j], ring[hint], ring[hp]) &&
+        fp_point_triangle_dist2(c, ring[j], ring[hint], ring[hp]) <= r2)
+      return hint;
+  }
   int best = -1;
   real best_d2 = 0;
-  real r2 = r * r;
   int nf = fp_ring_faces(n, open);
   for (int k = 0; k < nf; ++k) {
     if (!fp_face_survives(n, open, j, k)) continue;

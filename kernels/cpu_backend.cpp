@@ -10,11 +10,11 @@ void load_ring(int n, const double* ring, real3* out) {
   for (int k = 0; k < n; ++k) out[k] = v_make(ring[3 * k], ring[3 * k + 1], ring[3 * k + 2]);
 }
 
-bool all_zones_hit(int n, int open, const real3* ring, int j, int n_zones, const double* zones,
-                   int* zone_face) {
+bool all_zones_hit(int n, int open, const real3* ring, int j, int n_zones, const int* zone_id,
+                   const std::int8_t* zone_hint, const ZoneTable& zones, int* zone_face) {
   for (int z = 0; z < n_zones; ++z) {
-    const double* s = zones + 4 * z;
-    int k = fp_zone_face(n, open, ring, j, v_make(s[0], s[1], s[2]), s[3]);
+    const double* s = zones.sphere + 4 * static_cast<size_t>(zone_id[z]);
+    int k = fp_zone_face(n, open, ring, j, v_make(s[0], s[1], s[2]), s[3], zone_hint[z]);
     if (zone_face) zone_face[z] = k;
     if (k < 0) return false;
   }
@@ -24,7 +24,8 @@ bool all_zones_hit(int n, int open, const real3* ring, int j, int n_zones, const
 }  // namespace
 
 CandidateResult evaluate_candidate(int n, bool open_ring, std::uint32_t allowed, const double* vp,
-                                   const double* ring_in, int n_zones, const double* zones,
+                                   const double* ring_in, int n_zones, const int* zone_id,
+                                   const std::int8_t* zone_hint, const ZoneTable& zones,
                                    const EvalOptions& options, int* zone_face) {
   real3 ring[FEAPREP_MAX_VALENCE];
   real master[FEAPREP_MAX_VALENCE];
@@ -58,7 +59,7 @@ CandidateResult evaluate_candidate(int n, bool open_ring, std::uint32_t allowed,
       r.zones_ok[m] = kZonesUntested;  // the CPU tests it only if it needs this fallback
       continue;
     }
-    const bool ok = all_zones_hit(n, open, ring, r.slot[m], n_zones, zones, zone_face);
+    const bool ok = all_zones_hit(n, open, ring, r.slot[m], n_zones, zone_id, zone_hint, zones, zone_face);
     r.zones_ok[m] = ok ? 1 : 0;
     if (ok) r.chosen = m;
   }
@@ -67,11 +68,11 @@ CandidateResult evaluate_candidate(int n, bool open_ring, std::uint32_t allowed,
   return r;
 }
 
-bool zone_faces_for(int n, bool open, const double* ring_in, int dest_slot, int n_zones,
-                    const double* zones, int* zone_face) {
+bool zone_faces_for(int n, bool open, const double* ring_in, int dest_slot, int n_zones, const int* zone_id,
+                    const std::int8_t* zone_hint, const ZoneTable& zones, int* zone_face) {
   real3 ring[FEAPREP_MAX_VALENCE];
   load_ring(n, ring_in, ring);
-  return all_zones_hit(n, open ? 1 : 0, ring, dest_slot, n_zones, zones, zone_face);
+  return all_zones_hit(n, open ? 1 : 0, ring, dest_slot, n_zones, zone_id, zone_hint, zones, zone_face);
 }
 
 namespace {
@@ -80,7 +81,7 @@ class CpuBackend final : public Backend {
  public:
   explicit CpuBackend(int threads) : threads_(resolve_threads(threads)) {}
 
-  void evaluate(const std::vector<CandidateRow>& rows, const EvalOptions& options,
+  void evaluate(const std::vector<CandidateRow>& rows, const ZoneTable& zones, const EvalOptions& options,
                 std::vector<RowResult>* results) override {
     results->resize(rows.size());
     for (size_t i = 0; i < rows.size(); ++i) {
@@ -88,15 +89,15 @@ class CpuBackend final : public Backend {
       RowResult& out = (*results)[i];
       const int count = row.size(), n = row.valence;
       out.candidate.assign(count, CandidateResult{});
-      out.zone_face.assign(row.zones.size() / 4, -1);
+      out.zone_face.assign(row.zone_id.size(), -1);
       // Each candidate is independent (independent set) and writes only its own results, so
       // they do not depend on the thread count.
       parallel_for(count, threads_, 64, [&](long c) {
         const int z0 = row.zone_begin[c];
         out.candidate[c] = evaluate_candidate(
             n, row.open[c] != 0, row.allowed[c], &row.position[3 * c],
-            &row.ring[3 * static_cast<size_t>(n) * c], row.zone_count(c), &row.zones[4 * z0],
-            options, &out.zone_face[z0]);
+            &row.ring[3 * static_cast<size_t>(n) * c], row.zone_count(c), &row.zone_id[z0],
+            &row.zone_hint[z0], zones, options, &out.zone_face[z0]);
       });
     }
   }

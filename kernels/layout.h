@@ -20,10 +20,10 @@ struct CandidateRow {
   std::vector<double> ring;            // 3 * valence per candidate: u_0..u_{n-1} (neighborTex)
   std::vector<std::uint8_t> open;      // per candidate: 1 when v is on a surface boundary
   std::vector<std::uint32_t> allowed;  // per candidate: bit j set = collapse into u_j permitted
-  std::vector<int> zone_begin;         // count + 1 offsets into zones
-  std::vector<double> zones;           // 4 per zone: center x, y, z, radius. The candidate's own
-                                       // zone first, then the active zones of its ring faces.
-  std::vector<int> zone_id;            // per zone: original vertex id (host bookkeeping only)
+  std::vector<int> zone_begin;         // count + 1 offsets into zone_id
+  std::vector<int> zone_id;            // the zones to keep: the candidate's own first, then the
+                                       // active zones of its ring faces (ids into the ZoneTable)
+  std::vector<std::int8_t> zone_hint;  // per zone: ring slot of its current face, -1 for its own
 
   int size() const { return static_cast<int>(candidate.size()); }
   int zone_count(int c) const { return zone_begin[c + 1] - zone_begin[c]; }
@@ -48,6 +48,11 @@ struct CandidateResult {
 struct RowResult {
   std::vector<CandidateResult> candidate;
   std::vector<int> zone_face;
+};
+
+// All error zones, by id (original vertex): 4 doubles each, center x, y, z and radius.
+struct ZoneTable {
+  const double* sphere = nullptr;
 };
 
 // Thresholds of the per-candidate tests.

@@ -15,6 +15,7 @@ packages=(
   libcgal-dev            # independent checker in the tests (self-intersection, distances)
   libmeshoptimizer-dev   # benchmark peer
   python3                # small helper scripts of the test suite
+  clang                  # checks that kernels/collapse_math.h is valid OpenCL C
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -1,27 +1,48 @@
 // batch.cpp: packs the candidates into rows of equal valence (paper 5.3, positionTex and
 // neighborTex): per candidate its position, its ring, its allowed-edge mask, and the error
 // zones it must keep: its own zone first, then the active zones of its ring faces.
+// Two parallel sweeps around a cheap serial one: (1) each candidate's ring and zone count,
+// (2) serial: rows and offsets, in candidate order, (3) each candidate fills its slots.
+#include <array>
+
+#include "common/parallel_for.h"
 #include "simplify/curvature.h"
 #include "simplify/pass.h"
 
 namespace feaprep {
 
 void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vector<int>& chosen,
-                       const std::vector<std::uint32_t>& allowed, PassCandidates* out) {
+                       const std::vector<std::uint32_t>& allowed, int threads, PassCandidates* out) {
   const Mesh& m = s.mesh;
-  out->list.clear();
-  out->ring_he.clear();
+  const long count = static_cast<long>(chosen.size());
+  out->list.assign(count, Candidate{});
   out->rows.clear();
+
+  // (1) rings and zone counts
+  std::vector<int> n_zones(count, 0);
+  std::vector<std::array<Mesh::HalfedgeHandle, FEAPREP_MAX_VALENCE>> rings(count);
+  parallel_for(count, threads, 1024, [&](long i) {
+    Candidate& c = out->list[i];
+    c.v = Mesh::VertexHandle(chosen[i]);
+    c.n = ring_halfedges(m, c.v, rings[i].data(), FEAPREP_MAX_VALENCE);
+    c.open = m.is_boundary(rings[i][c.n - 1]);
+    c.allowed = allowed[chosen[i]];
+    int nz = 1;
+    const int nf = c.open ? c.n - 1 : c.n;
+    for (int k = 0; k < nf; ++k) {
+      const int* first = nullptr;
+      nz += zones.zones_on(m.face_handle(rings[i][k]).idx(), &first);
+    }
+    n_zones[i] = nz;
+  });
+
+  // (2) rows by valence, in candidate order; offsets
   std::vector<int> row_of_valence(FEAPREP_MAX_VALENCE + 1, -1);
-  Mesh::HalfedgeHandle h[FEAPREP_MAX_VALENCE];
-  for (int vi : chosen) {
-    Candidate c;
-    c.v = Mesh::VertexHandle(vi);
-    c.n = ring_halfedges(m, c.v, h, FEAPREP_MAX_VALENCE);
-    c.open = m.is_boundary(h[c.n - 1]);
-    c.allowed = allowed[vi];
-    c.he_begin = static_cast<int>(out->ring_he.size());
-    out->ring_he.insert(out->ring_he.end(), h, h + c.n);
+  std::vector<int> zone_at(count);
+  out->ring_he.resize(0);
+  int he_total = 0;
+  for (long i = 0; i < count; ++i) {
+    Candidate& c = out->list[i];
     if (row_of_valence[c.n] < 0) {
       row_of_valence[c.n] = static_cast<int>(out->rows.size());
       out->rows.emplace_back();
@@ -31,31 +52,51 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vec
     c.row = row_of_valence[c.n];
     kernels::CandidateRow& row = out->rows[c.row];
     c.index = row.size();
-    row.candidate.push_back(static_cast<int>(out->list.size()));
+    c.he_begin = he_total;
+    he_total += c.n;
+    row.candidate.push_back(static_cast<int>(i));
+    zone_at[i] = row.zone_begin.back();
+    row.zone_begin.push_back(zone_at[i] + n_zones[i]);
+  }
+  out->ring_he.resize(he_total);
+  for (auto& row : out->rows) {
+    const size_t k = row.candidate.size();
+    row.position.resize(3 * k);
+    row.ring.resize(3 * k * row.valence);
+    row.open.resize(k);
+    row.allowed.resize(k);
+    row.zone_id.resize(row.zone_begin.back());
+    row.zone_hint.resize(row.zone_begin.back());
+  }
+
+  // (3) fill
+  parallel_for(count, threads, 1024, [&](long i) {
+    const Candidate& c = out->list[i];
+    kernels::CandidateRow& row = out->rows[c.row];
+    const auto& h = rings[i];
+    std::copy(h.begin(), h.begin() + c.n, out->ring_he.begin() + c.he_begin);
     const auto& p = m.point(c.v);
-    row.position.insert(row.position.end(), {p[0], p[1], p[2]});
+    for (int d = 0; d < 3; ++d) row.position[3 * c.index + d] = p[d];
+    double* ring = &row.ring[3 * static_cast<size_t>(c.n) * c.index];
     for (int k = 0; k < c.n; ++k) {
       const auto& q = m.point(m.to_vertex_handle(h[k]));
-      row.ring.insert(row.ring.end(), {q[0], q[1], q[2]});
+      for (int d = 0; d < 3; ++d) ring[3 * k + d] = q[d];
     }
-    row.open.push_back(c.open ? 1 : 0);
-    row.allowed.push_back(c.allowed);
-    // zones: own, then those assigned to the ring faces
-    auto push_zone = [&](int z) {
-      const auto& ctr = zones.center[z];
-      row.zones.insert(row.zones.end(), {ctr[0], ctr[1], ctr[2], zones.radius[z]});
-      row.zone_id.push_back(z);
-    };
-    push_zone(m.property(s.original_vertex, c.v));
+    row.open[c.index] = c.open ? 1 : 0;
+    row.allowed[c.index] = c.allowed;
+    int z = zone_at[i];
+    row.zone_id[z] = m.property(s.original_vertex, c.v);
+    row.zone_hint[z++] = -1;
     const int nf = c.open ? c.n - 1 : c.n;
     for (int k = 0; k < nf; ++k) {
       const int* first = nullptr;
       const int cnt = zones.zones_on(m.face_handle(h[k]).idx(), &first);
-      for (int i = 0; i < cnt; ++i) push_zone(first[i]);
+      for (int t = 0; t < cnt; ++t) {
+        row.zone_id[z] = first[t];
+        row.zone_hint[z++] = static_cast<std::int8_t>(k);
+      }
     }
-    row.zone_begin.push_back(static_cast<int>(row.zone_id.size()));
-    out->list.push_back(c);
-  }
+  });
 }
 
 }  // namespace feaprep

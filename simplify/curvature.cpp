@@ -1,6 +1,8 @@
 // curvature.cpp: see curvature.h.
 #include "simplify/curvature.h"
 
+#include <algorithm>
+
 #include "common/parallel_for.h"
 #include "kernels/collapse_math.h"
 
@@ -61,7 +63,7 @@ void survey_vertices(const Surface& s, const std::vector<int>& vertices, const s
     // interior ring edges (v, u_k): between f_{k-1} and f_k
     for (int k = open ? 1 : 0; k < (open ? n - 1 : n); ++k) {
       const int km = k == 0 ? n - 1 : k - 1;
-      curv += 1.0 - (nrm[km] | nrm[k]);
+      curv += std::max(0.0, 1.0 - (nrm[km] | nrm[k]));  // >= 0 despite rounding
       if (m.property(s.region, m.face_handle(h[km])) != m.property(s.region, m.face_handle(h[k]))) {
         ++transitions;
         region_edges |= 1u << k;

@@ -9,10 +9,14 @@
 namespace feaprep {
 
 void ErrorZones::init(const Surface& s, const std::vector<double>& radii) {
-  radius = radii;
-  center.assign(radii.size(), OpenMesh::Vec3d(0, 0, 0));
+  sphere.assign(4 * radii.size(), 0.0);
+  for (size_t z = 0; z < radii.size(); ++z) sphere[4 * z + 3] = radii[z];
   face.assign(radii.size(), -1);
-  for (auto v : s.mesh.vertices()) center[s.mesh.property(s.original_vertex, v)] = s.mesh.point(v);
+  for (auto v : s.mesh.vertices()) {
+    const size_t z = s.mesh.property(s.original_vertex, v);
+    const auto& p = s.mesh.point(v);
+    for (int c = 0; c < 3; ++c) sphere[4 * z + c] = p[c];
+  }
 }
 
 void ErrorZones::index_by_face(long n_faces) {
@@ -36,9 +40,9 @@ double max_zone_use(const Mesh& m, const ErrorZones& zones) {
       const auto& p = m.point(v);
       t[k++] = v_make(p[0], p[1], p[2]);
     }
-    const auto& c = zones.center[z];
+    const auto c = zones.center(static_cast<int>(z));
     const double d2 = fp_point_triangle_dist2(v_make(c[0], c[1], c[2]), t[0], t[1], t[2]);
-    worst = std::max(worst, std::sqrt(d2) / zones.radius[z]);
+    worst = std::max(worst, std::sqrt(d2) / zones.radius(static_cast<int>(z)));
   }
   return worst;
 }

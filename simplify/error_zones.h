@@ -13,9 +13,12 @@
 namespace feaprep {
 
 struct ErrorZones {
-  std::vector<double> radius;   // per original vertex
-  std::vector<OpenMesh::Vec3d> center;    // per original vertex (its original position)
+  // per original vertex i: center (its original position) and radius, 4 doubles (the
+  // kernels' ZoneTable)
+  std::vector<double> sphere;
   std::vector<int> face;        // per original vertex: assigned face idx, -1 = inactive
+  OpenMesh::Vec3d center(int z) const { return {sphere[4 * z], sphere[4 * z + 1], sphere[4 * z + 2]}; }
+  double radius(int z) const { return sphere[4 * z + 3]; }
 
   // Faces -> active zones, rebuilt once per pass (CSR): zones of face f are
   // items[start[f] .. start[f+1]).

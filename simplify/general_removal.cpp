@@ -23,8 +23,7 @@ struct Triangulation {
 }  // namespace
 
 GeneralOutcome try_general_removal(PassState* st, const SimplifyOptions& options, const Candidate& c,
-                         const Mesh::HalfedgeHandle* h, const int* zone_ids, const double* zones,
-                         int n_zones) {
+                                   const Mesh::HalfedgeHandle* h, const int* zone_ids, int n_zones) {
   Mesh& m = st->s->mesh;
   const int n = c.n;
   if (n < 4 || c.open) return GeneralOutcome::NoTriangulation;  // valence 3: the only triangulation is a collapse
@@ -109,7 +108,7 @@ GeneralOutcome try_general_removal(PassState* st, const SimplifyOptions& options
     zt = zone_tri_big.data();
   }
   for (int z = 0; z < n_zones; ++z) {
-    const double* s = zones + 4 * z;
+    const double* s = &st->zones.sphere[4 * static_cast<size_t>(zone_ids[z])];
     const real3 ctr = v_make(s[0], s[1], s[2]);
     int best = -1;
     double best_d2 = 0;

@@ -9,8 +9,11 @@ namespace feaprep {
 
 std::vector<int> greedy_independent_set(const Mesh& m, const std::vector<double>& curvature,
                                         std::vector<int> order, std::vector<std::uint8_t>* blocked) {
-  // (curvature, index): a total order, so the set is the same on every run
-  std::sort(order.begin(), order.end(), [&](int a, int b) {
+  // (curvature, index): a total order, so the set is the same on every run. Most vertices of
+  // a CAD part are flat (curvature exactly 0) and already in index order: only the others
+  // need sorting.
+  const auto flat_end = std::stable_partition(order.begin(), order.end(), [&](int i) { return curvature[i] == 0; });
+  std::sort(flat_end, order.end(), [&](int a, int b) {
     return curvature[a] != curvature[b] ? curvature[a] < curvature[b] : a < b;
   });
   std::vector<std::uint8_t>& mark = *blocked;

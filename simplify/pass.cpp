@@ -84,7 +84,7 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
   t0 = Clock::now();
   st->zones.index_by_face(static_cast<long>(m.n_faces()));
   PassCandidates pc;
-  gather_candidates(s, st->zones, chosen, survey.allowed, &pc);
+  gather_candidates(s, st->zones, chosen, survey.allowed, st->threads, &pc);
   // The grid is rebuilt when its faces have grown (4x fewer faces: edges about 2x longer) or
   // when the copies of changed faces outnumber the live faces.
   if (st->grid.faces_at_build() == 0 || st->live_faces * 4 < st->grid.faces_at_build() ||
@@ -95,7 +95,9 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
   // 3. kernels
   t0 = Clock::now();
   std::vector<kernels::RowResult> results;
-  backend->evaluate(pc.rows, st->eval, &results);
+  kernels::ZoneTable table;
+  table.sphere = st->zones.sphere.data();
+  backend->evaluate(pc.rows, table, st->eval, &results);
   res.t_kernels = seconds_since(t0);
 
   // 4. CPU tests and apply, in order
@@ -152,7 +154,7 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
       if (e != r.chosen) {
         zone_slot.resize(nz);
         if (!kernels::zone_faces_for(c.n, c.open, &row.ring[3 * static_cast<size_t>(c.n) * c.index], j, nz,
-                                     &row.zones[4 * z0], zone_slot.data()))
+                                     zone_ids, &row.zone_hint[z0], table, zone_slot.data()))
           continue;
         slots = zone_slot.data();
       }
@@ -166,7 +168,7 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
     bool general_local_failure = false;
     if (st->general_on && !c.open && c.allowed == ((c.n >= 32) ? 0xffffffffu : (1u << c.n) - 1u)) {
       const auto tg = Clock::now();
-      const GeneralOutcome g = try_general_removal(st, options, c, h, zone_ids, &row.zones[4 * z0], nz);
+      const GeneralOutcome g = try_general_removal(st, options, c, h, zone_ids, nz);
       res.t_general += seconds_since(tg);
       if (g == GeneralOutcome::Removed) {
         ++res.general;

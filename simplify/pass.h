@@ -74,7 +74,7 @@ std::vector<int> greedy_independent_set(const Mesh& m, const std::vector<double>
 
 // batch.cpp: rings and zones of the chosen vertices, packed into rows of equal valence.
 void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vector<int>& chosen,
-                       const std::vector<std::uint32_t>& allowed, PassCandidates* out);
+                       const std::vector<std::uint32_t>& allowed, int threads, PassCandidates* out);
 
 // apply_collapse.cpp: collapse v into u_j; reassign its zones to the faces given by
 // zone_slot (ring slots); register the changed faces in the grid.
@@ -87,7 +87,6 @@ void apply_collapse(PassState* st, const Candidate& c, const Mesh::HalfedgeHandl
 // Refused: a global test said no (volume budget, self-intersection).
 enum class GeneralOutcome { Removed, NoTriangulation, Refused };
 GeneralOutcome try_general_removal(PassState* st, const SimplifyOptions& options, const Candidate& c,
-                         const Mesh::HalfedgeHandle* h, const int* zone_ids, const double* zones,
-                         int n_zones);
+                                   const Mesh::HalfedgeHandle* h, const int* zone_ids, int n_zones);
 
 }  // namespace feaprep

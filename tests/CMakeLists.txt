@@ -33,3 +33,20 @@ gtest_discover_tests(invariants_test PROPERTIES LABELS property TIMEOUT 600)
 if(FEAPREP_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
 endif()
+
+# kernels/collapse_math.h must stay valid OpenCL C 1.2, in double and in float.
+find_program(FEAPREP_CLANG NAMES clang-14 clang)
+if(FEAPREP_CLANG)
+  foreach(_precision double float)
+    set(_flag "")
+    if(_precision STREQUAL float)
+      set(_flag -DFEAPREP_FLOAT)
+    endif()
+    add_test(NAME collapse_math_is_opencl_c.${_precision}
+             COMMAND ${FEAPREP_CLANG} -x cl -cl-std=CL1.2 -Xclang -finclude-default-header -fsyntax-only
+                     -Werror ${_flag} -I${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/kernels/collapse_math_probe.cl)
+    set_tests_properties(collapse_math_is_opencl_c.${_precision} PROPERTIES LABELS unit)
+  endforeach()
+else()
+  message(WARNING "clang not found: the OpenCL C check of kernels/collapse_math.h is not run")
+endif()

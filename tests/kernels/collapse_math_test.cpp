@@ -97,11 +97,16 @@ TEST(CollapseMath, ZoneFaceFindsTheNearestSurvivingFace) {
   real3 ring[6];
   hexagon(ring);
   // the zone of v itself (radius 0.1) lies on the plane: some new face contains v
-  const int k = fp_zone_face(6, 0, ring, 0, P(0, 0, 0), 0.1);
+  const int k = fp_zone_face(6, 0, ring, 0, P(0, 0, 0), 0.1, -1);
   EXPECT_GE(k, 1);
-  EXPECT_LE(k, 4);                                          // f_5 and f_0 vanish
-  EXPECT_EQ(fp_zone_face(6, 0, ring, 0, P(0, 0, 1), 0.5), -1);  // a zone 1 above: lost
-  EXPECT_GE(fp_zone_face(6, 0, ring, 0, P(0, 0, 1), 1.0), 1);   // touching counts
+  EXPECT_LE(k, 4);                                              // f_5 and f_0 vanish
+  EXPECT_EQ(fp_zone_face(6, 0, ring, 0, P(0, 0, 1), 0.5, -1), -1);  // a zone 1 above: lost
+  EXPECT_GE(fp_zone_face(6, 0, ring, 0, P(0, 0, 1), 1.0, -1), 1);   // touching counts
+  // a zone on f_2 stays on (the new) f_2 when that still meets it, although f_3 is nearer
+  const real3 c = P(-0.1, 0.55, 0.01);
+  EXPECT_EQ(fp_zone_face(6, 0, ring, 0, c, 0.5, 2), 2);
+  // ... and moves to the nearest when its face vanishes (f_0 goes with the collapse into u_0)
+  EXPECT_EQ(fp_zone_face(6, 0, ring, 0, c, 0.5, 0), fp_zone_face(6, 0, ring, 0, c, 0.5, -1));
 }
 
 //  The whole candidate: a pyramid whose apex is higher than its zone radius cannot go; a
@@ -109,13 +114,18 @@ TEST(CollapseMath, ZoneFaceFindsTheNearestSurvivingFace) {
 TEST(CollapseMath, EvaluateCandidateAppliesTheZoneTest) {
   const double ring[12] = {1, 0, 0, 0, 1, 0, -1, 0, 0, 0, -1, 0};
   const double tall[3] = {0, 0, 0.5}, low[3] = {0, 0, 0.05};
-  const double zone_tall[4] = {0, 0, 0.5, 0.2}, zone_low[4] = {0, 0, 0.05, 0.2};
+  // zone table: zone 0 at the tall apex, zone 1 at the low one, radius 0.2
+  const double table_data[8] = {0, 0, 0.5, 0.2, 0, 0, 0.05, 0.2};
+  feaprep::kernels::ZoneTable table;
+  table.sphere = table_data;
+  const int tall_id = 0, low_id = 1;
+  const std::int8_t own = -1;
   feaprep::kernels::EvalOptions opt;
   int zone_face = 7;
-  auto r = feaprep::kernels::evaluate_candidate(4, false, 0xfu, tall, ring, 1, zone_tall, opt, &zone_face);
+  auto r = feaprep::kernels::evaluate_candidate(4, false, 0xfu, tall, ring, 1, &tall_id, &own, table, opt, &zone_face);
   EXPECT_EQ(r.dest(), -1);
   EXPECT_EQ(zone_face, -1);
-  r = feaprep::kernels::evaluate_candidate(4, false, 0xfu, low, ring, 1, zone_low, opt, &zone_face);
+  r = feaprep::kernels::evaluate_candidate(4, false, 0xfu, low, ring, 1, &low_id, &own, table, opt, &zone_face);
   ASSERT_GE(r.dest(), 0);
   EXPECT_NEAR(r.dvol[r.chosen], -2.0 * 0.05 / 3.0, 1e-15);
   EXPECT_TRUE(fp_face_survives(4, 0, r.dest(), zone_face));
@@ -125,9 +135,13 @@ TEST(CollapseMath, OpenRingCollapsesOnlyAlongTheBoundary) {
   // half a hexagon: v on the boundary, ring u0..u3 from boundary to boundary
   const double ring[12] = {1, 0, 0, 0.5, 0.8, 0, -0.5, 0.8, 0, -1, 0, 0};
   const double v[3] = {0, 0, 0}, zone[4] = {0, 0, 0, 0.01};
+  feaprep::kernels::ZoneTable table;
+  table.sphere = zone;
+  const int id = 0;
+  const std::int8_t own = -1;
   feaprep::kernels::EvalOptions opt;
   int zf = -1;
-  const auto r = feaprep::kernels::evaluate_candidate(4, true, 1u | 8u, v, ring, 1, zone, opt, &zf);
+  const auto r = feaprep::kernels::evaluate_candidate(4, true, 1u | 8u, v, ring, 1, &id, &own, table, opt, &zf);
   ASSERT_GE(r.dest(), 0);
   EXPECT_TRUE(r.dest() == 0 || r.dest() == 3);
   EXPECT_NEAR(r.dvol[r.chosen], 0.0, 1e-15);
