@@ -150,6 +150,30 @@ bool crossing_enters_wedge(const Vec3& p, const Vec3& a1, const Vec3& a2, const 
   return in_wedge(a1 - p, a2 - p, d);
 }
 
+// Separating axis test over the nine edge-edge directions: is there one along which the
+// two triangles' projections are more than eps apart? (With the two face normals, done by
+// plane_sides, these are the axes that decide intersection of two triangles.)
+bool edge_axes_separate(const Vec3* a, const Vec3* b, double eps) {
+  for (int i = 0; i < 3; ++i) {
+    const Vec3 ea = a[(i + 1) % 3] - a[i];
+    for (int j = 0; j < 3; ++j) {
+      const Vec3 axis = ea % (b[(j + 1) % 3] - b[j]);
+      const double len = axis.norm();
+      if (!(len > 1e-12 * ea.norm() * (b[(j + 1) % 3] - b[j]).norm())) continue;  // parallel edges
+      double amin = INFINITY, amax = -INFINITY, bmin = INFINITY, bmax = -INFINITY;
+      for (int k = 0; k < 3; ++k) {
+        const double pa = axis | a[k], pb = axis | b[k];
+        amin = std::min(amin, pa);
+        amax = std::max(amax, pa);
+        bmin = std::min(bmin, pb);
+        bmax = std::max(bmax, pb);
+      }
+      if (amin > bmax + eps * len || bmin > amax + eps * len) return true;
+    }
+  }
+  return false;
+}
+
 }  // namespace
 
 bool triangles_conflict(const TriRef& a, const TriRef& b, double eps) {
@@ -169,6 +193,7 @@ bool triangles_conflict(const TriRef& a, const TriRef& b, double eps) {
     plane_sides(a.p, b.p, 3, eps, sb);
     if (all_same_nonzero(sb, 3)) return false;
     if (all_zero(sa, 3)) return !coplanar_separated(a.p, b.p, eps);
+    if (edge_axes_separate(a.p, b.p, eps)) return false;
     for (int e = 0; e < 3; ++e) {
       if (segment_tri_dist2(a.p[e], a.p[(e + 1) % 3], b.p) <= eps2) return true;
       if (segment_tri_dist2(b.p[e], b.p[(e + 1) % 3], a.p) <= eps2) return true;
@@ -336,12 +361,21 @@ bool new_faces_intersect(const Mesh& m, FaceGrid& grid, const std::vector<TriRef
     hi.maximize(box[t][1]);
   }
   bool hit = false;
-  grid.for_each_near(lo, hi, [&](int fi) {
-    if (hit) return;
+  grid.for_each_near(lo, hi, [&](const BoxedFace& bf) {
+    if (hit) return true;
+    // the grid's copy of the box against each new face's box, before touching the mesh
+    bool any = false;
+    for (size_t t = 0; t < nt && !any; ++t) {
+      const auto& b = box[t];
+      any = !(b[0][0] > bf.hi[0] || b[0][1] > bf.hi[1] || b[0][2] > bf.hi[2] || b[1][0] < bf.lo[0] ||
+              b[1][1] < bf.lo[1] || b[1][2] < bf.lo[2]);
+    }
+    if (!any) return false;
+    const int fi = bf.face;
     const Mesh::FaceHandle f(fi);
-    if (m.status(f).deleted()) return;
+    if (m.status(f).deleted()) return true;
     for (int r = 0; r < n_replaced; ++r)
-      if (replaced[r] == f) return;
+      if (replaced[r] == f) return true;
     TriRef other;
     auto he = m.halfedge_handle(f);
     for (int k = 0; k < 3; ++k, he = m.next_halfedge_handle(he)) {
@@ -355,7 +389,7 @@ bool new_faces_intersect(const Mesh& m, FaceGrid& grid, const std::vector<TriRef
       fhi.maximize(other.p[c]);
     }
     if (flo[0] > hi[0] || flo[1] > hi[1] || flo[2] > hi[2] || fhi[0] < lo[0] || fhi[1] < lo[1] || fhi[2] < lo[2])
-      return;
+      return true;
     for (size_t t = 0; t < nt; ++t) {
       const auto& b = box[t];
       if (b[0][0] > fhi[0] || b[0][1] > fhi[1] || b[0][2] > fhi[2] || b[1][0] < flo[0] || b[1][1] < flo[1] ||
@@ -363,9 +397,10 @@ bool new_faces_intersect(const Mesh& m, FaceGrid& grid, const std::vector<TriRef
         continue;
       if (triangles_conflict(fresh[t], other, eps)) {
         hit = true;
-        return;
+        return true;
       }
     }
+    return true;
   });
   return hit;
 }

@@ -46,8 +46,10 @@ class FaceGrid {
   // Faces added since the last build (stale copies pile up; rebuild when there are many).
   long added_since_build() const { return static_cast<long>(nodes_.size()); }
   long faces_at_build() const { return faces_at_build_; }
-  // Calls fn(face_idx) once for every indexed face whose (possibly stale) box overlaps
-  // [lo, hi]; the face may be dead or have moved, so fn checks it.
+  // Calls fn(const BoxedFace&) for the indexed faces whose (possibly stale) box overlaps
+  // [lo, hi], until it returns true once per face (fn returns false when a finer box test
+  // rejects that copy of the face; a newer copy with the current box may follow). The face may
+  // be dead or have moved, so fn checks it.
   template <class Fn>
   void for_each_near(const Vec3& lo, const Vec3& hi, Fn&& fn);
 
@@ -82,8 +84,8 @@ void FaceGrid::for_each_near(const Vec3& lo, const Vec3& hi, Fn&& fn) {
       return;
     if (b.face >= static_cast<int>(stamp_.size())) stamp_.resize(b.face + 1024, 0u);
     if (stamp_[b.face] == query_) return;
+    if (!fn(b)) return;  // the caller's box filter said no: another copy may still say yes
     stamp_[b.face] = query_;
-    fn(b.face);
   };
   for (int z = c0[2]; z <= c1[2]; ++z)
     for (int y = c0[1]; y <= c1[1]; ++y)
