@@ -30,13 +30,14 @@ class Error : public std::runtime_error {
   static std::string format(const std::string& stage, const std::string& file,
                             const std::string& element, long long index,
                             const std::string& reason) {
+    // append() rather than ": " + x: GCC 12 warns falsely (-Wrestrict) on the latter
     std::string s = stage;
-    if (!file.empty()) s += ": " + file;
+    if (!file.empty()) s.append(": ").append(file);
     if (!element.empty()) {
-      s += ": " + element;
-      if (index >= 0) s += " " + std::to_string(index);
+      s.append(": ").append(element);
+      if (index >= 0) s.append(" ").append(std::to_string(index));
     }
-    s += ": " + reason;
+    s.append(": ").append(reason);
     return s;
   }
   std::string stage_, file_, element_;

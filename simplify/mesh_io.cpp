@@ -7,8 +7,8 @@
 // (as binary STL stores them); the error-zone guarantee is stated for those coordinates.
 //
 // OpenMesh's readers accept some broken files without complaint (a binary STL whose
-// triangle count lies is read as ASCII, a short OFF file gives fewer faces), so the few
-// structural facts that can be checked cheaply are checked here first.
+// triangle count lies is read as ASCII, a short OFF file gives fewer faces, "nan" shifts the
+// vertex list), so text_prescan.cpp checks those first.
 #include "simplify/mesh_io.h"
 
 #include <sys/stat.h>
@@ -119,107 +119,6 @@ class SoupImporter final : public OpenMesh::IO::BaseImporter {
   TriangleSoup* soup_;
 };
 
-[[noreturn]] void fail(const std::string& file, const std::string& reason) {
-  throw Error("read", file, "", -1, reason);
-}
-
-// Binary STL: 80-byte header, uint32 count, 50 bytes per triangle. A file that does not
-// start with "solid", or one whose size fits its count exactly, is binary.
-void check_stl(const std::string& path, std::uintmax_t size) {
-  std::ifstream in(path, std::ios::binary);
-  char head[84] = {};
-  in.read(head, 84);
-  const std::streamsize got = in.gcount();
-  const bool ascii_start = got >= 5 && std::string(head, 5) == "solid";
-  if (got < 84) {
-    if (!ascii_start) fail(path, "truncated: a binary STL needs at least 84 bytes, the file has " + std::to_string(size));
-    return;
-  }
-  std::uint32_t count = 0;
-  std::memcpy(&count, head + 80, 4);
-  const std::uintmax_t expected = 84 + 50ull * count;
-  if (expected == size) return;                 // binary, consistent
-  if (ascii_start) {
-    // ASCII STL: must contain a facet; otherwise it is a binary file starting with "solid".
-    std::ifstream t(path);
-    std::string word;
-    while (t >> word)
-      if (word == "facet" || word == "endsolid") return;
-  }
-  if (size < expected)
-    fail(path, "truncated: the binary STL header's triangle count " + std::to_string(count) +
-                   " needs " + std::to_string(expected) + " bytes, the file has " + std::to_string(size));
-  fail(path, "binary STL triangle count " + std::to_string(count) + " does not match the file size (" +
-                 std::to_string(size) + " bytes, expected " + std::to_string(expected) + ")");
-}
-
-// Next non-empty, non-comment line of an OFF file.
-bool next_data_line(std::istream& in, std::string* line) {
-  while (std::getline(in, *line)) {
-    auto p = line->find('#');
-    if (p != std::string::npos) line->erase(p);
-    if (line->find_first_not_of(" \t\r") != std::string::npos) return true;
-  }
-  return false;
-}
-
-// ASCII OFF: the header's counts must be met by the data lines that follow.
-void check_off(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  if (!next_data_line(in, &line)) fail(path, "no faces: the file is empty");
-  std::istringstream h(line);
-  std::string magic;
-  h >> magic;
-  if (magic.find("OFF") == std::string::npos) fail(path, "not an OFF file: first line is '" + line + "'");
-  if (magic.find("BINARY") != std::string::npos) return;  // OpenMesh checks its own sizes
-  long nv = -1, nf = -1;
-  if (!(h >> nv >> nf)) {
-    if (!next_data_line(in, &line)) fail(path, "truncated: no vertex and face counts");
-    std::istringstream c(line);
-    if (!(c >> nv >> nf)) fail(path, "bad counts line '" + line + "'");
-  }
-  if (nv < 0 || nf < 0) fail(path, "negative vertex or face count");
-  long lines = 0;
-  while (lines < nv + nf && next_data_line(in, &line)) ++lines;
-  if (lines < nv + nf)
-    fail(path, "truncated: the header declares " + std::to_string(nv) + " vertices and " +
-                   std::to_string(nf) + " faces, the file has only " + std::to_string(lines) + " data lines");
-}
-
-// ASCII PLY: the vertex and face element counts must be met by the lines that follow.
-void check_ply(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) fail(path, "not a PLY file (no 'ply' magic)");
-  long total = 0;
-  bool ascii = false;
-  while (std::getline(in, line)) {
-    std::istringstream w(line);
-    std::string key;
-    w >> key;
-    if (key == "format") {
-      std::string f;
-      w >> f;
-      ascii = f == "ascii";
-    } else if (key == "element") {
-      std::string name;
-      long n = 0;
-      w >> name >> n;
-      total += n;
-    } else if (key == "end_header") {
-      break;
-    }
-  }
-  if (!ascii) return;  // binary PLY: OpenMesh's reader checks the stream
-  long lines = 0;
-  while (lines < total && std::getline(in, line))
-    if (line.find_first_not_of(" \t\r") != std::string::npos) ++lines;
-  if (lines < total)
-    fail(path, "truncated: the header declares " + std::to_string(total) + " element lines, the file has " +
-                   std::to_string(lines));
-}
-
 }  // namespace
 
 bool is_mesh_format(const std::string& path) {
@@ -228,21 +127,19 @@ bool is_mesh_format(const std::string& path) {
 }
 
 TriangleSoup read_soup(const std::string& path) {
-  if (!is_mesh_format(path))
-    fail(path, "unsupported format '" + extension(path) + "' (use .obj, .off, .stl or .ply)");
+  auto fail = [&](const std::string& reason) { throw Error("read", path, "", -1, reason); };
+  if (!is_mesh_format(path)) fail("unsupported format '" + extension(path) + "' (use .obj, .off, .stl or .ply)");
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) fail(path, "cannot open: no such file");
+  if (!std::filesystem::is_regular_file(path, ec)) fail("cannot open: no such file");
   const std::uintmax_t size = std::filesystem::file_size(path, ec);
-  if (ec) fail(path, "cannot open: " + ec.message());
+  if (ec) fail("cannot open: " + ec.message());
   {
     std::ifstream probe(path, std::ios::binary);
-    if (!probe) fail(path, "cannot open: permission denied or unreadable");
+    if (!probe) fail("cannot open: permission denied or unreadable");
   }
-  if (size == 0) fail(path, "no faces: the file is empty");
+  if (size == 0) fail("no faces: the file is empty");
   const std::string ext = extension(path);
-  if (ext == ".stl") check_stl(path, size);
-  if (ext == ".off") check_off(path);
-  if (ext == ".ply") check_ply(path);
+  check_structure(path, size);
   prescan_text_mesh(path);
 
   TriangleSoup soup;
@@ -256,7 +153,7 @@ TriangleSoup read_soup(const std::string& path) {
   omerr().enable();
   omout().enable();
   omlog().enable();
-  if (!ok) fail(path, "cannot parse the file as " + ext.substr(1) + " (OpenMesh's reader failed)");
+  if (!ok) fail("cannot parse the file as " + ext.substr(1) + " (OpenMesh's reader failed)");
   return soup;
 }
 

@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <array>
@@ -73,6 +75,97 @@ bool data_line(std::istream& in, std::string* line) {
     if (line->find_first_not_of(" \t\r") != std::string::npos) return true;
   }
   return false;
+}
+
+[[noreturn]] void fail(const std::string& file, const std::string& reason) {
+  throw Error("read", file, "", -1, reason);
+}
+
+// Binary STL: 80-byte header, uint32 count, 50 bytes per triangle. A file that does not
+// start with "solid", or one whose size fits its count exactly, is binary.
+void check_stl(const std::string& path, std::uintmax_t size) {
+  std::ifstream in(path, std::ios::binary);
+  char head[84] = {};
+  in.read(head, 84);
+  const std::streamsize got = in.gcount();
+  const bool ascii_start = got >= 5 && std::string(head, 5) == "solid";
+  if (got < 84) {
+    if (!ascii_start) fail(path, "truncated: a binary STL needs at least 84 bytes, the file has " + std::to_string(size));
+    return;
+  }
+  std::uint32_t count = 0;
+  std::memcpy(&count, head + 80, 4);
+  const std::uintmax_t expected = 84 + 50ull * count;
+  if (expected == size) return;                 // binary, consistent
+  if (ascii_start) {
+    // ASCII STL: must contain a facet; otherwise it is a binary file starting with "solid".
+    std::ifstream t(path);
+    std::string word;
+    while (t >> word)
+      if (word == "facet" || word == "endsolid") return;
+  }
+  if (size < expected)
+    fail(path, "truncated: the binary STL header's triangle count " + std::to_string(count) +
+                   " needs " + std::to_string(expected) + " bytes, the file has " + std::to_string(size));
+  fail(path, "binary STL triangle count " + std::to_string(count) + " does not match the file size (" +
+                 std::to_string(size) + " bytes, expected " + std::to_string(expected) + ")");
+}
+
+// ASCII OFF: the header's counts must be met by the data lines that follow.
+void check_off(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  if (!data_line(in, &line)) fail(path, "no faces: the file is empty");
+  std::istringstream h(line);
+  std::string magic;
+  h >> magic;
+  if (magic.find("OFF") == std::string::npos) fail(path, "not an OFF file: first line is '" + line + "'");
+  if (magic.find("BINARY") != std::string::npos) return;  // OpenMesh checks its own sizes
+  long nv = -1, nf = -1;
+  if (!(h >> nv >> nf)) {
+    if (!data_line(in, &line)) fail(path, "truncated: no vertex and face counts");
+    std::istringstream c(line);
+    if (!(c >> nv >> nf)) fail(path, "bad counts line '" + line + "'");
+  }
+  if (nv < 0 || nf < 0) fail(path, "negative vertex or face count");
+  long lines = 0;
+  while (lines < nv + nf && data_line(in, &line)) ++lines;
+  if (lines < nv + nf)
+    fail(path, "truncated: the header declares " + std::to_string(nv) + " vertices and " +
+                   std::to_string(nf) + " faces, the file has only " + std::to_string(lines) + " data lines");
+}
+
+// ASCII PLY: the vertex and face element counts must be met by the lines that follow.
+void check_ply(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) fail(path, "not a PLY file (no 'ply' magic)");
+  long total = 0;
+  bool ascii = false;
+  while (std::getline(in, line)) {
+    std::istringstream w(line);
+    std::string key;
+    w >> key;
+    if (key == "format") {
+      std::string f;
+      w >> f;
+      ascii = f == "ascii";
+    } else if (key == "element") {
+      std::string name;
+      long n = 0;
+      w >> name >> n;
+      total += n;
+    } else if (key == "end_header") {
+      break;
+    }
+  }
+  if (!ascii) return;  // binary PLY: OpenMesh's reader checks the stream
+  long lines = 0;
+  while (lines < total && std::getline(in, line))
+    if (line.find_first_not_of(" \t\r") != std::string::npos) ++lines;
+  if (lines < total)
+    fail(path, "truncated: the header declares " + std::to_string(total) + " element lines, the file has " +
+                   std::to_string(lines));
 }
 
 void scan_off(const std::string& path) {
@@ -201,6 +294,14 @@ void scan_ply(const std::string& path) {
 }
 
 }  // namespace
+
+void check_structure(const std::string& path, std::uintmax_t size) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ext == ".stl") check_stl(path, size);
+  if (ext == ".off") check_off(path);
+  if (ext == ".ply") check_ply(path);
+}
 
 void prescan_text_mesh(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();

@@ -1,12 +1,18 @@
-// text_prescan.h: a light scan of text mesh files for what OpenMesh's readers silently
+// text_prescan.h: what OpenMesh's readers do not check. The structure a file's header
+// promises, and a light scan of text mesh files for what OpenMesh's readers silently
 // drop or mangle, so that validation can name it: coordinates that are not finite numbers
 // ("nan", "inf", garbage; OpenMesh skips the vertex and shifts every later index) and faces
 // that repeat a vertex (OpenMesh drops them). The real reading stays OpenMesh's.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 namespace feaprep {
+
+// Structure the header promises (OFF and ASCII PLY counts, binary STL size against its
+// triangle count): throws Error("read", path, "", -1, "truncated: ..." / "... triangle count").
+void check_structure(const std::string& path, std::uintmax_t size);
 
 // Throws Error("validate", path, "vertex"/"face", index, reason) for the first problem in an
 // ASCII .obj, .off, .stl or .ply file; does nothing for binary files. Face indices count
