@@ -12,6 +12,10 @@ endif()
 # The per-candidate math must give the same bits on every backend: no FMA contraction,
 # no fast-math (STYLE.md, "Kernel math written once").
 add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra)
+# GCC 12 reports false -Wrestrict positives inside std::string concatenation (GCC bug 105329).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-Wno-restrict)
+endif()
 
 option(FEAPREP_BUILD_TESTS "Build the test suite (needs CGAL, GoogleTest)" ON)
 option(FEAPREP_BUILD_BENCH "Build the benchmarks in tests/bench (needs meshoptimizer, Google Benchmark)" ON)

@@ -15,7 +15,7 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vec
                        const std::vector<std::uint32_t>& allowed, int threads, PassCandidates* out) {
   const Mesh& m = s.mesh;
   const long count = static_cast<long>(chosen.size());
-  out->list.assign(count, Candidate{});
+  out->list.assign(count, Candidate());
   out->rows.clear();
 
   // (1) rings and zone counts
