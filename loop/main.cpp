@@ -1,6 +1,7 @@
 // main.cpp: the feaprep command line. Errors in a stage are caught once here and printed as
 // "stage: file: element N: reason"; exit codes: 0 success, 1 a stage failed (bad input,
-// invalid data, a write error), 2 the command line itself is wrong.
+// an option value outside its range, a write error), 2 the command line itself is wrong
+// (unknown option, missing argument, a value that is not a number).
 #include <cstdio>
 #include <iostream>
 
@@ -26,6 +27,10 @@ int main(int argc, char** argv) {
   }
   try {
     if (app.got_subcommand("simplify")) return run_simplify();
+  } catch (const CLI::Error& e) {
+    // an option value that does not parse (e.g. --zone abc): the command line is wrong
+    std::cerr << "feaprep: " << e.what() << "\n";
+    return 2;
   } catch (const feaprep::Error& e) {
     std::cerr << e.what() << "\n";
     return 1;

@@ -50,3 +50,14 @@ if(FEAPREP_CLANG)
 else()
   message(WARNING "clang not found: the OpenCL C check of kernels/collapse_math.h is not run")
 endif()
+
+# The command line as a user runs it (VTK reads the .vtp back; the CGAL checker checks).
+add_executable(cli_tests loop/cli_simplify_test.cpp)
+target_include_directories(cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json
+                      VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
+target_compile_definitions(cli_tests PRIVATE
+  FEAPREP_EXE="$<TARGET_FILE:feaprep>" FEAPREP_CHECK="$<TARGET_FILE:feaprep_check>"
+  FEAPREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(cli_tests feaprep feaprep_check)
+gtest_discover_tests(cli_tests PROPERTIES LABELS regression TIMEOUT 300)
