@@ -32,6 +32,12 @@ CandidateResult evaluate_candidate(int n, bool open, std::uint32_t allowed, cons
                                    const std::int8_t* zone_hint, const ZoneTable& zones,
                                    const EvalOptions& options, int* zone_face);
 
+// One edge outside the kernels' four: the flip test, and when it passes the volume variation
+// (*dvol). Used once half-edge collapse stalls, to try every ring edge before a general
+// re-triangulation.
+bool edge_flip_ok(int n, bool open, const double* v, const double* ring, int dest_slot,
+                  const EvalOptions& options, double* dvol);
+
 // Zone slots for a given destination slot (used when the CPU falls back to a lower-ranked
 // edge). Returns false when some zone would be lost.
 bool zone_faces_for(int n, bool open, const double* ring, int dest_slot, int n_zones, const int* zone_id,

@@ -68,6 +68,17 @@ CandidateResult evaluate_candidate(int n, bool open_ring, std::uint32_t allowed,
   return r;
 }
 
+bool edge_flip_ok(int n, bool open_ring, const double* vp, const double* ring_in, int dest_slot,
+                  const EvalOptions& options, double* dvol) {
+  real3 ring[FEAPREP_MAX_VALENCE];
+  load_ring(n, ring_in, ring);
+  const real3 v = v_make(vp[0], vp[1], vp[2]);
+  const int open = open_ring ? 1 : 0;
+  if (!fp_edge_flip_ok(n, open, v, ring, dest_slot, options.cos_max_flip, options.min_area_ratio)) return false;
+  *dvol = fp_edge_volume(n, open, v, ring, dest_slot);
+  return true;
+}
+
 bool zone_faces_for(int n, bool open, const double* ring_in, int dest_slot, int n_zones, const int* zone_id,
                     const std::int8_t* zone_hint, const ZoneTable& zones, int* zone_face) {
   real3 ring[FEAPREP_MAX_VALENCE];

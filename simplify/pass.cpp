@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include "simplify/criteria/link_condition.h"
 #include "simplify/curvature.h"
@@ -163,6 +164,46 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
       apply_collapse(st, c, h, j, zone_ids, slots, nz);
       ++res.half_edge;
       done = true;
+    }
+    if (!done && st->general_on) {
+      // Half-edge collapse stalls: before a general re-triangulation, try the ring edges the
+      // kernels did not consider (they take the four sharpest), smallest |dV| first.
+      struct Extra { double dv; int j; };
+      Extra extra[FEAPREP_MAX_VALENCE];
+      int n_extra = 0;
+      const double* rp = &row.ring[3 * static_cast<size_t>(c.n) * c.index];
+      const double* vp = &row.position[3 * c.index];
+      for (int j = 0; j < c.n; ++j) {
+        if (!((c.allowed >> j) & 1u)) continue;
+        bool tried = false;
+        for (int e = 0; e < r.n_edges; ++e) tried = tried || r.slot[e] == j;
+        double dv = 0;
+        if (!tried && kernels::edge_flip_ok(c.n, c.open, vp, rp, j, st->eval, &dv)) extra[n_extra++] = {dv, j};
+      }
+      std::sort(extra, extra + n_extra, [](const Extra& a, const Extra& b) {
+        return std::fabs(a.dv) != std::fabs(b.dv) ? std::fabs(a.dv) < std::fabs(b.dv) : a.j < b.j;
+      });
+      zone_slot.resize(nz);
+      for (int x = 0; x < n_extra && !done; ++x) {
+        const int j = extra[x].j;
+        if (!st->volume.admits(extra[x].dv) || !collapse_topology_ok(m, h[j])) continue;
+        bool region_ok = true;
+        for (int k = 0; k < nf && region_ok; ++k)
+          if (!fp_face_survives(c.n, c.open ? 1 : 0, j, k) && st->region_faces[m.property(s.region, replaced[k])] <= 1)
+            region_ok = false;
+        if (!region_ok) continue;
+        if (!kernels::zone_faces_for(c.n, c.open, rp, j, nz, zone_ids, &row.zone_hint[z0], table, zone_slot.data()))
+          continue;
+        if (!flat) {
+          collapse_triangles(m, c, h, j, &fresh);
+          if (new_faces_intersect(m, st->grid, fresh, replaced, nf, st->eps)) continue;
+        }
+        st->volume.add(extra[x].dv);
+        unstick_ring(st, c, h);
+        apply_collapse(st, c, h, j, zone_ids, zone_slot.data(), nz);
+        ++res.half_edge;
+        done = true;
+      }
     }
     if (done) continue;
     bool general_local_failure = false;

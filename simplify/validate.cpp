@@ -180,25 +180,73 @@ ValidationReport validate_soup(const TriangleSoup& soup, const std::string& file
   return rep;
 }
 
+namespace {
+
+// 30-bit Morton code of a point in [lo, lo + ext]: 10 bits per axis, interleaved.
+std::uint32_t morton(const std::array<double, 3>& p, const P3& lo, const P3& ext) {
+  auto spread = [](std::uint32_t x) {  // 10 bits -> every third bit
+    x &= 0x3ff;
+    x = (x | (x << 16)) & 0x030000ff;
+    x = (x | (x << 8)) & 0x0300f00f;
+    x = (x | (x << 4)) & 0x030c30c3;
+    x = (x | (x << 2)) & 0x09249249;
+    return x;
+  };
+  std::uint32_t code = 0;
+  for (int c = 0; c < 3; ++c) {
+    const double t = ext[c] > 0 ? (p[c] - lo[c]) / ext[c] : 0.0;
+    code |= spread(static_cast<std::uint32_t>(std::clamp(t, 0.0, 1.0) * 1023.0)) << c;
+  }
+  return code;
+}
+
+}  // namespace
+
 void build_surface(const TriangleSoup& soup, Surface* out) {
   Mesh& m = out->mesh;
   const long nv = static_cast<long>(soup.points.size());
+  const long nf = static_cast<long>(soup.faces.size());
   std::vector<int> used(nv, 0);
   for (const auto& t : soup.faces)
     for (int c = 0; c < 3; ++c) used[t[c]] = 1;
-  std::vector<Mesh::VertexHandle> vh(nv);
-  m.reserve(nv, 3 * soup.faces.size() / 2, soup.faces.size());
+  // Vertices and faces enter the mesh in Morton (Z-curve) order of their positions: elements
+  // near in space are near in memory, which every pass's ring walks profit from. Their
+  // original indices are kept as properties.
+  P3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+  for (const auto& p : soup.points)
+    for (int c = 0; c < 3; ++c) {
+      lo[c] = std::min(lo[c], p[c]);
+      hi[c] = std::max(hi[c], p[c]);
+    }
+  const P3 ext = sub(hi, lo);
+  std::vector<std::uint32_t> code(nv);
+  std::vector<int> order;
+  order.reserve(nv);
   for (long i = 0; i < nv; ++i) {
-    if (!used[i]) continue;
+    code[i] = morton(soup.points[i], lo, ext);
+    if (used[i]) order.push_back(static_cast<int>(i));
+  }
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return code[a] < code[b]; });
+  std::vector<Mesh::VertexHandle> vh(nv);
+  m.reserve(order.size(), 3 * soup.faces.size() / 2, soup.faces.size());
+  for (int i : order) {
     const auto& p = soup.points[i];
     vh[i] = m.add_vertex(Mesh::Point(p[0], p[1], p[2]));
-    m.property(out->original_vertex, vh[i]) = static_cast<int>(i);
+    m.property(out->original_vertex, vh[i]) = i;
   }
-  for (size_t f = 0; f < soup.faces.size(); ++f) {
+  std::vector<int> face_order(nf);
+  std::iota(face_order.begin(), face_order.end(), 0);
+  auto first_vertex = [&](int f) {
+    const auto& t = soup.faces[f];
+    return std::min({vh[t[0]].idx(), vh[t[1]].idx(), vh[t[2]].idx()});
+  };
+  std::stable_sort(face_order.begin(), face_order.end(),
+                   [&](int a, int b) { return first_vertex(a) < first_vertex(b); });
+  for (int f : face_order) {
     const auto& t = soup.faces[f];
     const Mesh::FaceHandle fh = m.add_face(vh[t[0]], vh[t[1]], vh[t[2]]);
     FEAPREP_ASSERT(fh.is_valid());  // validate_soup admits only what OpenMesh can represent
-    m.property(out->original_face, fh) = static_cast<int>(f);
+    m.property(out->original_face, fh) = f;
     m.property(out->region, fh) = 0;
   }
 }
