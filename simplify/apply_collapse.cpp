@@ -21,7 +21,7 @@ void apply_collapse(PassState* st, const Candidate& c, const Mesh::HalfedgeHandl
   m.collapse(h[j]);
   --st->live_vertices;
   for (int k = 0; k < nf; ++k)
-    if (fp_face_survives(c.n, c.open ? 1 : 0, j, k)) st->grid.add(m, face[k]);
+    if (fp_face_survives(c.n, c.open ? 1 : 0, j, k)) st->grid_add(face[k]);
 }
 
 }  // namespace feaprep

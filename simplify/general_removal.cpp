@@ -138,7 +138,7 @@ GeneralOutcome try_general_removal(PassState* st, const SimplifyOptions& options
       fresh[t].v[c3] = uh[tr.tri[t][c3]].idx();
       fresh[t].p[c3] = m.point(uh[tr.tri[t][c3]]);
     }
-  if (new_faces_intersect(m, st->grid, fresh, old_face, n, st->eps)) return GeneralOutcome::Refused;
+  if (new_faces_intersect(m, st->query_grid(), fresh, old_face, n, st->eps)) return GeneralOutcome::Refused;
 
   // apply: delete v with its faces, fill the hole
   std::vector<int> origin_of(n);
@@ -154,7 +154,7 @@ GeneralOutcome try_general_removal(PassState* st, const SimplifyOptions& options
     FEAPREP_ASSERT(made[t].is_valid());
     m.property(st->s->region, made[t]) = region;
     m.property(st->s->original_face, made[t]) = origin_of[tr.tri[t][0]];
-    st->grid.add(m, made[t]);
+    st->grid_add(made[t]);
   }
   for (int z = 0; z < n_zones; ++z) st->zones.face[zone_ids[z]] = made[zt[z]].idx();
   st->volume.add(dv);

@@ -17,17 +17,6 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// Mean edge length of the live faces (grid cell size).
-double mean_edge_length(const Mesh& m) {
-  double sum = 0;
-  long count = 0;
-  for (auto e : m.edges()) {
-    sum += m.calc_edge_length(e);
-    ++count;
-  }
-  return count ? sum / count : 1.0;
-}
-
 // The new triangles of the collapse of c into u_j, as TriRefs.
 void collapse_triangles(const Mesh& m, const Candidate& c, const Mesh::HalfedgeHandle* h, int j,
                         std::vector<TriRef>* out) {
@@ -86,11 +75,11 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
   st->zones.index_by_face(static_cast<long>(m.n_faces()));
   PassCandidates pc;
   gather_candidates(s, st->zones, chosen, survey.allowed, st->threads, &pc);
-  // The grid is rebuilt when its faces have grown (4x fewer faces: edges about 2x longer) or
-  // when the copies of changed faces outnumber the live faces.
-  if (st->grid.faces_at_build() == 0 || st->live_faces * 4 < st->grid.faces_at_build() ||
+  // The grid is rebuilt (on demand, st->query_grid) when its faces have grown (4x fewer faces:
+  // edges about 2x longer) or when the copies of changed faces outnumber the live faces.
+  if (!st->grid_ready || st->live_faces * 4 < st->grid.faces_at_build() ||
       st->grid.added_since_build() > 4 * st->live_faces)
-    st->grid.build(m, mean_edge_length(m), 2 * st->live_faces + 4096, st->threads);
+    st->grid_ready = false;
   res.t_gather = seconds_since(t0);
 
   // 3. kernels
@@ -144,7 +133,7 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
       }
       if (!refusal && !flat) {
         collapse_triangles(m, c, h, j, &fresh);
-        if (new_faces_intersect(m, st->grid, fresh, replaced, nf, st->eps)) refusal = 3;
+        if (new_faces_intersect(m, st->query_grid(), fresh, replaced, nf, st->eps)) refusal = 3;
       }
       if (refusal) {
         if (!first_refusal) first_refusal = refusal;
@@ -196,7 +185,7 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
           continue;
         if (!flat) {
           collapse_triangles(m, c, h, j, &fresh);
-          if (new_faces_intersect(m, st->grid, fresh, replaced, nf, st->eps)) continue;
+          if (new_faces_intersect(m, st->query_grid(), fresh, replaced, nf, st->eps)) continue;
         }
         st->volume.add(extra[x].dv);
         unstick_ring(st, c, h);

@@ -21,7 +21,11 @@ namespace feaprep {
 struct PassState {
   Surface* s = nullptr;
   ErrorZones zones;
+  // The grid of faces for the intersection tests; built on demand (see query_grid), so that a
+  // pass whose candidates are all flat never builds it, and one that starts with the flat ones
+  // (curvature order) builds it after they are applied.
   FaceGrid grid;
+  bool grid_ready = false;
   VolumeBudget volume;
   std::vector<long> region_faces;  // live faces per region (a region never loses its last)
   kernels::EvalOptions eval;
@@ -34,6 +38,19 @@ struct PassState {
   std::vector<std::uint8_t> blocked;  // scratch for the independent set
   VertexSurvey survey;             // scratch for the survey
   int threads = 1;
+
+  // The grid, built now if it is not (it then reflects the surface as it is at this moment).
+  FaceGrid& query_grid() {
+    if (!grid_ready) {
+      grid.build(s->mesh, 2 * live_faces + 4096, threads);
+      grid_ready = true;
+    }
+    return grid;
+  }
+  // Keeps the grid current after f changed or was made (nothing to do while it is not built).
+  void grid_add(Mesh::FaceHandle f) {
+    if (grid_ready) grid.add(s->mesh, f);
+  }
 };
 
 struct PassResult {

@@ -261,13 +261,24 @@ BoxedFace FaceGrid::boxed(const Mesh& m, Mesh::FaceHandle f) {
   return b;
 }
 
-void FaceGrid::build(const Mesh& m, double cell, long max_cells, int threads) {
+void FaceGrid::build(const Mesh& m, long max_cells, int threads) {
+  // boxes of the live faces (in parallel); the cell is about their mean extent
+  std::vector<int> live;
+  live.reserve(m.n_faces());
+  for (auto f : m.faces()) live.push_back(f.idx());
+  std::vector<BoxedFace> boxes(live.size());
+  parallel_for(static_cast<long>(live.size()), threads, 8192,
+               [&](long i) { boxes[i] = boxed(m, Mesh::FaceHandle(live[i])); });
+  faces_at_build_ = static_cast<long>(boxes.size());
   Vec3 lo(INFINITY, INFINITY, INFINITY), hi(-INFINITY, -INFINITY, -INFINITY);
-  for (auto v : m.vertices()) {
-    lo.minimize(m.point(v));
-    hi.maximize(m.point(v));
+  double extent_sum = 0;
+  for (const auto& b : boxes) {
+    lo.minimize(Vec3(b.lo[0], b.lo[1], b.lo[2]));
+    hi.maximize(Vec3(b.hi[0], b.hi[1], b.hi[2]));
+    extent_sum += std::max({b.hi[0] - b.lo[0], b.hi[1] - b.lo[1], b.hi[2] - b.lo[2]});
   }
   const Vec3 ext = hi - lo;
+  double cell = boxes.empty() ? 1.0 : extent_sum / boxes.size();
   // enlarge the cell until the grid is small enough
   cell = std::max(cell, 1e-12 * ext.norm());
   for (;;) {
@@ -285,14 +296,7 @@ void FaceGrid::build(const Mesh& m, double cell, long max_cells, int threads) {
   nodes_.clear();
   stamp_.assign(m.n_faces(), 0u);
   query_ = 0;
-  // boxes of the live faces, then a counting sort of (cell, face) pairs
-  std::vector<int> live;
-  live.reserve(m.n_faces());
-  for (auto f : m.faces()) live.push_back(f.idx());
-  std::vector<BoxedFace> boxes(live.size());
-  parallel_for(static_cast<long>(live.size()), threads, 8192,
-               [&](long i) { boxes[i] = boxed(m, Mesh::FaceHandle(live[i])); });
-  faces_at_build_ = static_cast<long>(boxes.size());
+  // a counting sort of (cell, face) pairs
   auto each_cell = [&](const BoxedFace& b, auto&& fn) {
     int c0[3], c1[3];
     cell_range(Vec3(b.lo[0], b.lo[1], b.lo[2]), Vec3(b.hi[0], b.hi[1], b.hi[2]), c0, c1);

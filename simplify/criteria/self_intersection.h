@@ -38,9 +38,9 @@ struct BoxedFace {
 
 class FaceGrid {
  public:
-  // Indexes every live face of m in cells of about `cell` (enlarged so that the grid has at
-  // most about max_cells cells).
-  void build(const Mesh& m, double cell, long max_cells, int threads);
+  // Indexes every live face of m in cells of about the mean edge length (enlarged so that the
+  // grid has at most about max_cells cells).
+  void build(const Mesh& m, long max_cells, int threads);
   // Makes f findable at its current position (after a collapse changed it, or a new face).
   void add(const Mesh& m, Mesh::FaceHandle f);
   // Faces added since the last build (stale copies pile up; rebuild when there are many).
