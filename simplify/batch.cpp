@@ -85,7 +85,7 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vec
     row.open[c.index] = c.open ? 1 : 0;
     row.allowed[c.index] = c.allowed;
     int z = zone_at[i];
-    row.zone_id[z] = m.property(s.original_vertex, c.v);
+    row.zone_id[z] = c.v.idx();  // its own zone (error_zones.h: zone = vertex idx as built)
     row.zone_hint[z++] = -1;
     const int nf = c.open ? c.n - 1 : c.n;
     for (int k = 0; k < nf; ++k) {

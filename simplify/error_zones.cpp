@@ -9,13 +9,14 @@
 namespace feaprep {
 
 void ErrorZones::init(const Surface& s, const std::vector<double>& radii) {
-  sphere.assign(4 * radii.size(), 0.0);
-  for (size_t z = 0; z < radii.size(); ++z) sphere[4 * z + 3] = radii[z];
-  face.assign(radii.size(), -1);
+  const size_t n = s.mesh.n_vertices();
+  sphere.assign(4 * n, 0.0);
+  face.assign(n, -1);
   for (auto v : s.mesh.vertices()) {
-    const size_t z = s.mesh.property(s.original_vertex, v);
+    const size_t z = v.idx();
     const auto& p = s.mesh.point(v);
     for (int c = 0; c < 3; ++c) sphere[4 * z + c] = p[c];
+    sphere[4 * z + 3] = radii[s.mesh.property(s.original_vertex, v)];
   }
 }
 

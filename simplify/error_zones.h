@@ -12,11 +12,14 @@
 
 namespace feaprep {
 
+// Zones are numbered by the vertex's index in the mesh as built (which follows the Morton
+// order of build_surface: zones near in space are near in memory, and the zone table is read
+// zone after zone by the kernels); the original vertex index is a property of the vertex.
 struct ErrorZones {
-  // per original vertex i: center (its original position) and radius, 4 doubles (the
-  // kernels' ZoneTable)
+  // per zone: center (the vertex's original position) and radius, 4 doubles (the kernels'
+  // ZoneTable)
   std::vector<double> sphere;
-  std::vector<int> face;        // per original vertex: assigned face idx, -1 = inactive
+  std::vector<int> face;        // per zone: assigned face idx, -1 = inactive
   OpenMesh::Vec3d center(int z) const { return {sphere[4 * z], sphere[4 * z + 1], sphere[4 * z + 2]}; }
   double radius(int z) const { return sphere[4 * z + 3]; }
 
