@@ -5,8 +5,8 @@
 
 namespace feaprep {
 
-void apply_collapse(PassState* st, const Candidate& c, const Mesh::HalfedgeHandle* h, int j,
-                    const int* zone_ids, const int* zone_slot, int n_zones) {
+void apply_collapse(PassState* st, ApplyScope* scope, const Candidate& c, const Mesh::HalfedgeHandle* h,
+                    int j, const int* zone_ids, const int* zone_slot, int n_zones) {
   Mesh& m = st->s->mesh;
   const int nf = c.open ? c.n - 1 : c.n;
   // Ring faces before the collapse: slot k keeps its handle unless it is f_{j-1} or f_j.
@@ -14,14 +14,17 @@ void apply_collapse(PassState* st, const Candidate& c, const Mesh::HalfedgeHandl
   for (int k = 0; k < nf; ++k) face[k] = m.face_handle(h[k]);
   for (int k = 0; k < nf; ++k)
     if (!fp_face_survives(c.n, c.open ? 1 : 0, j, k)) {
-      --st->region_faces[m.property(st->s->region, face[k])];
-      --st->live_faces;
+      const int r = m.property(st->s->region, face[k]);
+      --scope->quota[r];
+      ++scope->deleted[r];
+      ++scope->faces_removed;
     }
   for (int z = 0; z < n_zones; ++z) st->zones.face[zone_ids[z]] = face[zone_slot[z]].idx();
   m.collapse(h[j]);
-  --st->live_vertices;
-  for (int k = 0; k < nf; ++k)
-    if (fp_face_survives(c.n, c.open ? 1 : 0, j, k)) st->grid_add(face[k]);
+  ++scope->vertices_removed;
+  if (st->grid_ready)
+    for (int k = 0; k < nf; ++k)
+      if (fp_face_survives(c.n, c.open ? 1 : 0, j, k)) st->grid.add(m, face[k], scope->pool);
 }
 
 }  // namespace feaprep

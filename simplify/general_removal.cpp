@@ -22,8 +22,9 @@ struct Triangulation {
 
 }  // namespace
 
-GeneralOutcome try_general_removal(PassState* st, const SimplifyOptions& options, const Candidate& c,
-                                   const Mesh::HalfedgeHandle* h, const int* zone_ids, int n_zones) {
+GeneralOutcome try_general_removal(PassState* st, ApplyScope* scope, const SimplifyOptions& options,
+                                   const Candidate& c, const Mesh::HalfedgeHandle* h, const int* zone_ids,
+                                   int n_zones) {
   Mesh& m = st->s->mesh;
   const int n = c.n;
   if (n < 4 || c.open) return GeneralOutcome::NoTriangulation;  // valence 3: the only triangulation is a collapse
@@ -129,7 +130,7 @@ GeneralOutcome try_general_removal(PassState* st, const SimplifyOptions& options
   double dv = 0;
   for (int t = 0; t < tr.count; ++t)
     dv += v_dot(v_sub(u[tr.tri[t][0]], v), v_cross(v_sub(u[tr.tri[t][1]], v), v_sub(u[tr.tri[t][2]], v))) / 6;
-  if (!st->volume.admits(dv)) return GeneralOutcome::Refused;
+  if (!scope->admits(dv)) return GeneralOutcome::Refused;
 
   // self-intersection
   std::vector<TriRef> fresh(tr.count);
@@ -138,7 +139,8 @@ GeneralOutcome try_general_removal(PassState* st, const SimplifyOptions& options
       fresh[t].v[c3] = uh[tr.tri[t][c3]].idx();
       fresh[t].p[c3] = m.point(uh[tr.tri[t][c3]]);
     }
-  if (new_faces_intersect(m, st->query_grid(), fresh, old_face, n, st->eps)) return GeneralOutcome::Refused;
+  if (new_faces_intersect(m, st->query_grid(), &st->scratch[scope->pool], fresh, old_face, n, st->eps))
+    return GeneralOutcome::Refused;
 
   // apply: delete v with its faces, fill the hole
   std::vector<int> origin_of(n);
@@ -154,13 +156,14 @@ GeneralOutcome try_general_removal(PassState* st, const SimplifyOptions& options
     FEAPREP_ASSERT(made[t].is_valid());
     m.property(st->s->region, made[t]) = region;
     m.property(st->s->original_face, made[t]) = origin_of[tr.tri[t][0]];
-    st->grid_add(made[t]);
+    if (st->grid_ready) st->grid.add(m, made[t], scope->pool);
   }
   for (int z = 0; z < n_zones; ++z) st->zones.face[zone_ids[z]] = made[zt[z]].idx();
-  st->volume.add(dv);
-  st->region_faces[region] -= 2;
-  st->live_faces -= 2;
-  --st->live_vertices;
+  scope->delta += dv;
+  scope->quota[region] -= 2;
+  scope->deleted[region] += 2;
+  scope->faces_removed += 2;
+  ++scope->vertices_removed;
   return GeneralOutcome::Removed;
 }
 

@@ -3,9 +3,11 @@
 #include "simplify/pass.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 
+#include "common/parallel_for.h"
 #include "simplify/criteria/link_condition.h"
 #include "simplify/curvature.h"
 
@@ -45,6 +47,174 @@ void unstick_ring(PassState* st, const Candidate& c, const Mesh::HalfedgeHandle*
     const int u = m.to_vertex_handle(h[k]).idx();
     st->stuck[u] = 0;
     st->dirty[u] = 1;
+  }
+}
+
+// Candidates in a pass from which on the apply phase runs as two halves side by side.
+constexpr long kSplitCandidates = 20000;
+
+// A scope with `share` of the room left in the volume budget and in every region.
+ApplyScope make_scope(const PassState& st, double share, int pool) {
+  ApplyScope sc;
+  sc.lo = -share * (st.volume.budget + st.volume.change);
+  sc.hi = share * (st.volume.budget - st.volume.change);
+  sc.quota.resize(st.region_faces.size());
+  for (size_t r = 0; r < st.region_faces.size(); ++r) sc.quota[r] = std::max(0L, st.region_faces[r] - 1);
+  sc.deleted.assign(st.region_faces.size(), 0);
+  sc.pool = pool;
+  return sc;
+}
+
+// Books a finished scope into the pass state and the pass result.
+void merge_scope(PassState* st, const ApplyScope& sc, PassResult* res) {
+  st->volume.add(sc.delta);
+  for (size_t r = 0; r < st->region_faces.size(); ++r) st->region_faces[r] -= sc.deleted[r];
+  st->live_faces -= sc.faces_removed;
+  st->live_vertices -= sc.vertices_removed;
+  res->half_edge += sc.res.half_edge;
+  res->general += sc.res.general;
+  res->rejected_kernel += sc.res.rejected_kernel;
+  res->rejected_volume += sc.res.rejected_volume;
+  res->rejected_topology += sc.res.rejected_topology;
+  res->rejected_intersection += sc.res.rejected_intersection;
+  res->t_general += sc.res.t_general;
+  res->target_reached = res->target_reached || sc.res.target_reached;
+}
+
+// The CPU tests and the apply step (paper 5.6) for the candidates `which` (indices into
+// pc.list, in order), booked in `scope`. Two calls may run side by side when the rings of their
+// candidates lie on different sides of a grid cell boundary: a collapse reads and writes only
+// its own 1-ring and the 1-ring of its destination, and queries the grid only inside its ring's
+// box (run_pass, step 4).
+void apply_candidates(PassState* st, const SimplifyOptions& options, const PassCandidates& pc,
+                      const std::vector<kernels::RowResult>& results, const kernels::ZoneTable& table,
+                      const std::vector<std::uint8_t>& flat, const std::vector<long>& which, ApplyScope* scope) {
+  Surface& s = *st->s;
+  Mesh& m = s.mesh;
+  PassResult& res = scope->res;
+  GridScratch* scratch = &st->scratch[scope->pool];
+  std::vector<TriRef> fresh;
+  std::vector<int> zone_slot;
+  Mesh::FaceHandle replaced[FEAPREP_MAX_VALENCE];
+  for (const long ci : which) {
+    const Candidate& c = pc.list[ci];
+    if (options.target_faces > 0 && st->live_faces - scope->faces_removed <= options.target_faces) {
+      res.target_reached = true;
+      break;
+    }
+    // a tetrahedron is as simple as a closed surface gets
+    if (st->live_vertices - scope->vertices_removed <= 4) break;
+    const kernels::CandidateRow& row = pc.rows[c.row];
+    const kernels::CandidateResult& r = results[c.row].candidate[c.index];
+    const Mesh::HalfedgeHandle* h = &pc.ring_he[c.he_begin];
+    const int z0 = row.zone_begin[c.index], nz = row.zone_count(c.index);
+    const int* zone_ids = &row.zone_id[z0];
+    const int nf = c.open ? c.n - 1 : c.n;
+    for (int k = 0; k < nf; ++k) replaced[k] = m.face_handle(h[k]);
+
+    // a flat ring re-tiles its own polygon: no intersection test needed (ring_is_flat)
+    const bool is_flat = flat[ci] != 0;
+    int first_refusal = 0;  // 1 volume, 2 topology, 3 intersection
+    bool done = false;
+    for (int e = 0; e < r.n_edges && !done; ++e) {
+      if (r.zones_ok[e] == 0) continue;
+      const int j = r.slot[e];
+      int refusal = 0;
+      if (!scope->admits(r.dvol[e])) {
+        refusal = 1;
+      } else if (!collapse_topology_ok(m, h[j])) {
+        refusal = 2;
+      } else {
+        // a region keeps at least one face
+        for (int k = 0; k < nf && !refusal; ++k)
+          if (!fp_face_survives(c.n, c.open ? 1 : 0, j, k) &&
+              scope->quota[m.property(s.region, replaced[k])] < 1)
+            refusal = 2;
+      }
+      if (!refusal && !is_flat) {
+        collapse_triangles(m, c, h, j, &fresh);
+        if (new_faces_intersect(m, st->query_grid(), scratch, fresh, replaced, nf, st->eps)) refusal = 3;
+      }
+      if (refusal) {
+        if (!first_refusal) first_refusal = refusal;
+        continue;
+      }
+      // zone faces: the kernel's for its choice; a lower-ranked edge is zone-tested here
+      const int* slots = &results[c.row].zone_face[z0];
+      if (e != r.chosen) {
+        zone_slot.resize(nz);
+        if (!kernels::zone_faces_for(c.n, c.open, &row.ring[3 * static_cast<size_t>(c.n) * c.index], j, nz,
+                                     zone_ids, &row.zone_hint[z0], table, zone_slot.data()))
+          continue;
+        slots = zone_slot.data();
+      }
+      scope->delta += r.dvol[e];
+      unstick_ring(st, c, h);
+      apply_collapse(st, scope, c, h, j, zone_ids, slots, nz);
+      ++res.half_edge;
+      done = true;
+    }
+    if (!done && st->general_on) {
+      // Half-edge collapse stalls: before a general re-triangulation, try the ring edges the
+      // kernels did not consider (they take the four sharpest), smallest |dV| first.
+      struct Extra { double dv; int j; };
+      Extra extra[FEAPREP_MAX_VALENCE];
+      int n_extra = 0;
+      const double* rp = &row.ring[3 * static_cast<size_t>(c.n) * c.index];
+      const double* vp = &row.position[3 * c.index];
+      for (int j = 0; j < c.n; ++j) {
+        if (!((c.allowed >> j) & 1u)) continue;
+        bool tried = false;
+        for (int e = 0; e < r.n_edges; ++e) tried = tried || r.slot[e] == j;
+        double dv = 0;
+        if (!tried && kernels::edge_flip_ok(c.n, c.open, vp, rp, j, st->eval, &dv)) extra[n_extra++] = {dv, j};
+      }
+      std::sort(extra, extra + n_extra, [](const Extra& a, const Extra& b) {
+        return std::fabs(a.dv) != std::fabs(b.dv) ? std::fabs(a.dv) < std::fabs(b.dv) : a.j < b.j;
+      });
+      zone_slot.resize(nz);
+      for (int x = 0; x < n_extra && !done; ++x) {
+        const int j = extra[x].j;
+        if (!scope->admits(extra[x].dv) || !collapse_topology_ok(m, h[j])) continue;
+        bool region_ok = true;
+        for (int k = 0; k < nf && region_ok; ++k)
+          if (!fp_face_survives(c.n, c.open ? 1 : 0, j, k) && scope->quota[m.property(s.region, replaced[k])] < 1)
+            region_ok = false;
+        if (!region_ok) continue;
+        if (!kernels::zone_faces_for(c.n, c.open, rp, j, nz, zone_ids, &row.zone_hint[z0], table, zone_slot.data()))
+          continue;
+        if (!is_flat) {
+          collapse_triangles(m, c, h, j, &fresh);
+          if (new_faces_intersect(m, st->query_grid(), scratch, fresh, replaced, nf, st->eps)) continue;
+        }
+        scope->delta += extra[x].dv;
+        unstick_ring(st, c, h);
+        apply_collapse(st, scope, c, h, j, zone_ids, zone_slot.data(), nz);
+        ++res.half_edge;
+        done = true;
+      }
+    }
+    if (done) continue;
+    bool general_local_failure = false;
+    if (st->general_on && !c.open && c.allowed == ((c.n >= 32) ? 0xffffffffu : (1u << c.n) - 1u)) {
+      const auto tg = Clock::now();
+      const GeneralOutcome g = try_general_removal(st, scope, options, c, h, zone_ids, nz);
+      res.t_general += seconds_since(tg);
+      if (g == GeneralOutcome::Removed) {
+        ++res.general;
+        continue;
+      }
+      general_local_failure = g == GeneralOutcome::NoTriangulation;
+    } else {
+      general_local_failure = !st->general_on || c.open;
+    }
+    // nothing in the 1-ring allows a removal: stuck until the ring changes
+    if (r.chosen < 0 && first_refusal == 0 && general_local_failure) st->stuck[c.v.idx()] = 1;
+    if (r.chosen < 0 && first_refusal == 0) ++res.rejected_kernel;
+    else if (first_refusal == 1) ++res.rejected_volume;
+    else if (first_refusal == 2) ++res.rejected_topology;
+    else if (first_refusal == 3) ++res.rejected_intersection;
+    else ++res.rejected_kernel;
   }
 }
 
@@ -90,132 +260,70 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
   backend->evaluate(pc.rows, table, st->eval, &results);
   res.t_kernels = seconds_since(t0);
 
-  // 4. CPU tests and apply, in order
+  // 4. CPU tests and apply (apply_candidates). Large passes are applied as two halves of the
+  // surface side by side, split across the longest axis on a grid cell boundary; candidates
+  // whose ring reaches across the split (a thin band) follow, alone. The split does not depend
+  // on the thread count, so neither does the result. Each half may use half of the room left
+  // in the volume budget and in each region.
   t0 = Clock::now();
-  std::vector<TriRef> fresh;
-  std::vector<int> zone_slot;
-  Mesh::FaceHandle replaced[FEAPREP_MAX_VALENCE];
-  for (const Candidate& c : pc.list) {
-    if (options.target_faces > 0 && st->live_faces <= options.target_faces) {
-      res.target_reached = true;
-      break;
-    }
-    if (st->live_vertices <= 4) break;  // a tetrahedron is as simple as a closed surface gets
+  const long n_cand = static_cast<long>(pc.list.size());
+  std::vector<std::uint8_t> flat(n_cand, 0);
+  std::vector<std::array<Vec3, 2>> ring_box(n_cand);
+  parallel_for(n_cand, st->threads, 1024, [&](long i) {
+    const Candidate& c = pc.list[i];
     const kernels::CandidateRow& row = pc.rows[c.row];
-    const kernels::CandidateResult& r = results[c.row].candidate[c.index];
-    const Mesh::HalfedgeHandle* h = &pc.ring_he[c.he_begin];
-    const int z0 = row.zone_begin[c.index], nz = row.zone_count(c.index);
-    const int* zone_ids = &row.zone_id[z0];
-    const int nf = c.open ? c.n - 1 : c.n;
-    for (int k = 0; k < nf; ++k) replaced[k] = m.face_handle(h[k]);
-
-    // a flat ring re-tiles its own polygon: no intersection test needed (ring_is_flat)
     Vec3 ring_points[FEAPREP_MAX_VALENCE];
     const double* rp = &row.ring[3 * static_cast<size_t>(c.n) * c.index];
-    for (int k = 0; k < c.n; ++k) ring_points[k] = Vec3(rp[3 * k], rp[3 * k + 1], rp[3 * k + 2]);
-    const bool flat = ring_is_flat(m.point(c.v), ring_points, c.n, st->eps);
-    int first_refusal = 0;  // 1 volume, 2 topology, 3 intersection
-    bool done = false;
-    for (int e = 0; e < r.n_edges && !done; ++e) {
-      if (r.zones_ok[e] == 0) continue;
-      const int j = r.slot[e];
-      int refusal = 0;
-      if (!st->volume.admits(r.dvol[e])) {
-        refusal = 1;
-      } else if (!collapse_topology_ok(m, h[j])) {
-        refusal = 2;
-      } else {
-        // a region keeps at least one face
-        for (int k = 0; k < nf && !refusal; ++k)
-          if (!fp_face_survives(c.n, c.open ? 1 : 0, j, k) &&
-              st->region_faces[m.property(s.region, replaced[k])] <= 1)
-            refusal = 2;
-      }
-      if (!refusal && !flat) {
-        collapse_triangles(m, c, h, j, &fresh);
-        if (new_faces_intersect(m, st->query_grid(), fresh, replaced, nf, st->eps)) refusal = 3;
-      }
-      if (refusal) {
-        if (!first_refusal) first_refusal = refusal;
-        continue;
-      }
-      // zone faces: the kernel's for its choice; a lower-ranked edge is zone-tested here
-      const int* slots = &results[c.row].zone_face[z0];
-      if (e != r.chosen) {
-        zone_slot.resize(nz);
-        if (!kernels::zone_faces_for(c.n, c.open, &row.ring[3 * static_cast<size_t>(c.n) * c.index], j, nz,
-                                     zone_ids, &row.zone_hint[z0], table, zone_slot.data()))
-          continue;
-        slots = zone_slot.data();
-      }
-      st->volume.add(r.dvol[e]);
-      unstick_ring(st, c, h);
-      apply_collapse(st, c, h, j, zone_ids, slots, nz);
-      ++res.half_edge;
-      done = true;
+    const Vec3 v = m.point(c.v);
+    ring_box[i] = {v, v};
+    for (int k = 0; k < c.n; ++k) {
+      ring_points[k] = Vec3(rp[3 * k], rp[3 * k + 1], rp[3 * k + 2]);
+      ring_box[i][0].minimize(ring_points[k]);
+      ring_box[i][1].maximize(ring_points[k]);
     }
-    if (!done && st->general_on) {
-      // Half-edge collapse stalls: before a general re-triangulation, try the ring edges the
-      // kernels did not consider (they take the four sharpest), smallest |dV| first.
-      struct Extra { double dv; int j; };
-      Extra extra[FEAPREP_MAX_VALENCE];
-      int n_extra = 0;
-      const double* rp = &row.ring[3 * static_cast<size_t>(c.n) * c.index];
-      const double* vp = &row.position[3 * c.index];
-      for (int j = 0; j < c.n; ++j) {
-        if (!((c.allowed >> j) & 1u)) continue;
-        bool tried = false;
-        for (int e = 0; e < r.n_edges; ++e) tried = tried || r.slot[e] == j;
-        double dv = 0;
-        if (!tried && kernels::edge_flip_ok(c.n, c.open, vp, rp, j, st->eval, &dv)) extra[n_extra++] = {dv, j};
-      }
-      std::sort(extra, extra + n_extra, [](const Extra& a, const Extra& b) {
-        return std::fabs(a.dv) != std::fabs(b.dv) ? std::fabs(a.dv) < std::fabs(b.dv) : a.j < b.j;
-      });
-      zone_slot.resize(nz);
-      for (int x = 0; x < n_extra && !done; ++x) {
-        const int j = extra[x].j;
-        if (!st->volume.admits(extra[x].dv) || !collapse_topology_ok(m, h[j])) continue;
-        bool region_ok = true;
-        for (int k = 0; k < nf && region_ok; ++k)
-          if (!fp_face_survives(c.n, c.open ? 1 : 0, j, k) && st->region_faces[m.property(s.region, replaced[k])] <= 1)
-            region_ok = false;
-        if (!region_ok) continue;
-        if (!kernels::zone_faces_for(c.n, c.open, rp, j, nz, zone_ids, &row.zone_hint[z0], table, zone_slot.data()))
-          continue;
-        if (!flat) {
-          collapse_triangles(m, c, h, j, &fresh);
-          if (new_faces_intersect(m, st->query_grid(), fresh, replaced, nf, st->eps)) continue;
-        }
-        st->volume.add(extra[x].dv);
-        unstick_ring(st, c, h);
-        apply_collapse(st, c, h, j, zone_ids, zone_slot.data(), nz);
-        ++res.half_edge;
-        done = true;
-      }
+    flat[i] = ring_is_flat(v, ring_points, c.n, st->eps);
+  });
+  std::vector<long> band;
+  if (!st->general_on && options.target_faces == 0 && n_cand >= kSplitCandidates) {
+    // a non-flat candidate needs the grid: build it now, before the halves start
+    bool need_grid = false;
+    for (long i = 0; i < n_cand && !need_grid; ++i) need_grid = !flat[i];
+    if (need_grid) st->query_grid();
+    Vec3 lo(INFINITY, INFINITY, INFINITY), hi(-INFINITY, -INFINITY, -INFINITY);
+    for (const auto& b : ring_box) {
+      lo.minimize(b[0]);
+      hi.maximize(b[1]);
     }
-    if (done) continue;
-    bool general_local_failure = false;
-    if (st->general_on && !c.open && c.allowed == ((c.n >= 32) ? 0xffffffffu : (1u << c.n) - 1u)) {
-      const auto tg = Clock::now();
-      const GeneralOutcome g = try_general_removal(st, options, c, h, zone_ids, nz);
-      res.t_general += seconds_since(tg);
-      if (g == GeneralOutcome::Removed) {
-        ++res.general;
-        continue;
-      }
-      general_local_failure = g == GeneralOutcome::NoTriangulation;
-    } else {
-      general_local_failure = !st->general_on || c.open;
+    const Vec3 ext = hi - lo;
+    const int axis = ext[0] >= ext[1] && ext[0] >= ext[2] ? 0 : (ext[1] >= ext[2] ? 1 : 2);
+    std::vector<double> coord(n_cand);
+    for (long i = 0; i < n_cand; ++i) coord[i] = m.point(pc.list[i].v)[axis];
+    std::nth_element(coord.begin(), coord.begin() + n_cand / 2, coord.end());
+    double cut = coord[n_cand / 2];
+    if (st->grid_ready) cut = st->grid.cell_boundary(axis, cut);
+    const double margin = 1e4 * st->eps;  // far more than the float rounding of the grid's boxes
+    std::vector<long> side[2];
+    for (long i = 0; i < n_cand; ++i) {
+      if (ring_box[i][1][axis] < cut - margin) side[0].push_back(i);
+      else if (ring_box[i][0][axis] > cut + margin) side[1].push_back(i);
+      else band.push_back(i);
     }
-    // nothing in the 1-ring allows a removal: stuck until the ring changes
-    if (r.chosen < 0 && first_refusal == 0 && general_local_failure) st->stuck[c.v.idx()] = 1;
-    if (r.chosen < 0 && first_refusal == 0) ++res.rejected_kernel;
-    else if (first_refusal == 1) ++res.rejected_volume;
-    else if (first_refusal == 2) ++res.rejected_topology;
-    else if (first_refusal == 3) ++res.rejected_intersection;
-    else ++res.rejected_kernel;
+    ApplyScope half[2] = {make_scope(*st, 0.5, 1), make_scope(*st, 0.5, 2)};
+    for (size_t r = 0; r < half[0].quota.size(); ++r) {
+      half[1].quota[r] = half[0].quota[r] - half[0].quota[r] / 2;
+      half[0].quota[r] = half[0].quota[r] / 2;
+    }
+    parallel_for(2, st->threads, 1, [&](long k) {
+      apply_candidates(st, options, pc, results, table, flat, side[k], &half[k]);
+    });
+    for (const ApplyScope& k : half) merge_scope(st, k, &res);
+  } else {
+    band.resize(n_cand);
+    for (long i = 0; i < n_cand; ++i) band[i] = i;
   }
+  ApplyScope whole = make_scope(*st, 1.0, 0);
+  apply_candidates(st, options, pc, results, table, flat, band, &whole);
+  merge_scope(st, whole, &res);
   res.t_apply = seconds_since(t0) - res.t_general;
   return res;
 }

@@ -17,6 +17,15 @@
 
 namespace feaprep {
 
+struct PassResult {
+  long candidates = 0;
+  long half_edge = 0, general = 0;
+  long rejected_kernel = 0, rejected_volume = 0, rejected_topology = 0, rejected_intersection = 0;
+  double t_select = 0, t_gather = 0, t_kernels = 0, t_apply = 0, t_general = 0;
+  bool target_reached = false;
+  long removed() const { return half_edge + general; }
+};
+
 // What lives across passes.
 struct PassState {
   Surface* s = nullptr;
@@ -26,6 +35,7 @@ struct PassState {
   // (curvature order) builds it after they are applied.
   FaceGrid grid;
   bool grid_ready = false;
+  GridScratch scratch[FaceGrid::kPools];  // per apply scope (ApplyScope::pool)
   VolumeBudget volume;
   std::vector<long> region_faces;  // live faces per region (a region never loses its last)
   kernels::EvalOptions eval;
@@ -40,6 +50,7 @@ struct PassState {
   int threads = 1;
 
   // The grid, built now if it is not (it then reflects the surface as it is at this moment).
+  // Never called while two scopes run side by side (run_pass builds it before).
   FaceGrid& query_grid() {
     if (!grid_ready) {
       grid.build(s->mesh, 2 * live_faces + 4096, threads);
@@ -47,19 +58,20 @@ struct PassState {
     }
     return grid;
   }
-  // Keeps the grid current after f changed or was made (nothing to do while it is not built).
-  void grid_add(Mesh::FaceHandle f) {
-    if (grid_ready) grid.add(s->mesh, f);
-  }
 };
 
-struct PassResult {
-  long candidates = 0;
-  long half_edge = 0, general = 0;
-  long rejected_kernel = 0, rejected_volume = 0, rejected_topology = 0, rejected_intersection = 0;
-  double t_select = 0, t_gather = 0, t_kernels = 0, t_apply = 0, t_general = 0;
-  bool target_reached = false;
-  long removed() const { return half_edge + general; }
+// The books of one stretch of the apply phase: the whole pass, or one of the two halves of the
+// surface that are applied side by side (pass.cpp, step 4). A scope admits a removal only
+// within its own share of the volume budget and of each region's faces, and keeps its own
+// counts, grid pool and query scratch; run_pass merges them when the stretch is done.
+struct ApplyScope {
+  double lo = 0, hi = 0, delta = 0;  // volume change of this scope: lo <= delta <= hi
+  std::vector<long> quota;           // per region: faces this scope may still delete
+  std::vector<long> deleted;         // per region: faces it deleted
+  long faces_removed = 0, vertices_removed = 0;
+  int pool = 0;                      // grid pool and scratch of this scope
+  PassResult res;
+  bool admits(double dv) const { return delta + dv >= lo && delta + dv <= hi; }
 };
 
 PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Backend* backend);
@@ -95,15 +107,16 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vec
 
 // apply_collapse.cpp: collapse v into u_j; reassign its zones to the faces given by
 // zone_slot (ring slots); register the changed faces in the grid.
-void apply_collapse(PassState* st, const Candidate& c, const Mesh::HalfedgeHandle* h, int j,
-                    const int* zone_ids, const int* zone_slot, int n_zones);
+void apply_collapse(PassState* st, ApplyScope* scope, const Candidate& c, const Mesh::HalfedgeHandle* h,
+                    int j, const int* zone_ids, const int* zone_slot, int n_zones);
 
 // general_removal.cpp: remove v (closed ring) by a re-triangulation of its hole chosen by
 // dynamic programming, under the zone, flip, topology, volume and intersection tests.
 // NoTriangulation: nothing in the 1-ring allows it (no valid triangulation, a zone lost);
 // Refused: a global test said no (volume budget, self-intersection).
 enum class GeneralOutcome { Removed, NoTriangulation, Refused };
-GeneralOutcome try_general_removal(PassState* st, const SimplifyOptions& options, const Candidate& c,
-                                   const Mesh::HalfedgeHandle* h, const int* zone_ids, int n_zones);
+GeneralOutcome try_general_removal(PassState* st, ApplyScope* scope, const SimplifyOptions& options,
+                                   const Candidate& c, const Mesh::HalfedgeHandle* h, const int* zone_ids,
+                                   int n_zones);
 
 }  // namespace feaprep

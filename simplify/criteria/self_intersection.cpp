@@ -288,14 +288,13 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads) {
     cell *= 1.25;
   }
   origin_ = lo;
+  cell_ = cell;
   inv_cell_ = 1.0 / cell;
   for (int c = 0; c < 3; ++c) dim_[c] = std::max(1, static_cast<int>(ext[c] / cell) + 1);
   const long cells = static_cast<long>(dim_[0]) * dim_[1] * dim_[2];
   start_.assign(cells + 1, 0);
   head_.assign(cells, -1);
-  nodes_.clear();
-  stamp_.assign(m.n_faces(), 0u);
-  query_ = 0;
+  for (auto& pool : pools_) pool.clear();
   // a counting sort of (cell, face) pairs
   auto each_cell = [&](const BoxedFace& b, auto&& fn) {
     int c0[3], c1[3];
@@ -318,7 +317,17 @@ void FaceGrid::cell_range(const Vec3& lo, const Vec3& hi, int* c0, int* c1) cons
   }
 }
 
-void FaceGrid::add(const Mesh& m, Mesh::FaceHandle f) {
+long FaceGrid::added_since_build() const {
+  long n = 0;
+  for (const auto& pool : pools_) n += static_cast<long>(pool.size());
+  return n;
+}
+
+double FaceGrid::cell_boundary(int axis, double x) const {
+  return origin_[axis] + std::round((x - origin_[axis]) * inv_cell_) * cell_;
+}
+
+void FaceGrid::add(const Mesh& m, Mesh::FaceHandle f, int pool) {
   const BoxedFace b = boxed(m, f);
   int c0[3], c1[3];
   cell_range(Vec3(b.lo[0], b.lo[1], b.lo[2]), Vec3(b.hi[0], b.hi[1], b.hi[2]), c0, c1);
@@ -326,8 +335,7 @@ void FaceGrid::add(const Mesh& m, Mesh::FaceHandle f) {
     for (int y = c0[1]; y <= c1[1]; ++y)
       for (int x = c0[0]; x <= c1[0]; ++x) {
         const long c = cell_index(x, y, z);
-        nodes_.push_back({b, head_[c]});
-        head_[c] = static_cast<int>(nodes_.size()) - 1;
+        head_[c] = (pool << kPoolShift) | pools_[pool].push({b, head_[c]});
       }
 }
 
@@ -342,8 +350,9 @@ bool ring_is_flat(const Vec3& v, const Vec3* ring, int n, double eps) {
   return true;
 }
 
-bool new_faces_intersect(const Mesh& m, FaceGrid& grid, const std::vector<TriRef>& fresh,
-                         const Mesh::FaceHandle* replaced, int n_replaced, double eps) {
+bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, GridScratch* scratch,
+                         const std::vector<TriRef>& fresh, const Mesh::FaceHandle* replaced, int n_replaced,
+                         double eps) {
   // the new faces among themselves
   for (size_t i = 0; i < fresh.size(); ++i)
     for (size_t j = i + 1; j < fresh.size(); ++j)
@@ -365,7 +374,7 @@ bool new_faces_intersect(const Mesh& m, FaceGrid& grid, const std::vector<TriRef
     hi.maximize(box[t][1]);
   }
   bool hit = false;
-  grid.for_each_near(lo, hi, [&](const BoxedFace& bf) {
+  grid.for_each_near(lo, hi, scratch, [&](const BoxedFace& bf) {
     if (hit) return true;
     // the grid's copy of the box against each new face's box, before touching the mesh
     bool any = false;

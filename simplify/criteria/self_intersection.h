@@ -10,7 +10,10 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <vector>
+
+#include "common/error.h"
 
 #include "simplify/mesh.h"
 
@@ -36,63 +39,105 @@ struct BoxedFace {
   float lo[3], hi[3];
 };
 
+// Overflow nodes of the grid, in blocks that never move: one caller may append while others
+// read nodes appended before (the block table is reserved once and never reallocated).
+class NodePool {
+ public:
+  using Node = std::pair<BoxedFace, int>;  // {face, next node ref}
+  static constexpr int kBlockBits = 14;
+  static constexpr int kMaxBlocks = 1 << (29 - kBlockBits);  // node refs have 29 bits
+  NodePool() { blocks_.reserve(kMaxBlocks); }
+  NodePool(const NodePool&) = delete;
+  NodePool& operator=(const NodePool&) = delete;
+  int push(const Node& n) {
+    const size_t b = size_ >> kBlockBits;
+    FEAPREP_ASSERT(b < static_cast<size_t>(kMaxBlocks));
+    if (b == blocks_.size()) blocks_.emplace_back(new Node[size_t{1} << kBlockBits]);
+    blocks_[b][size_ & ((size_t{1} << kBlockBits) - 1)] = n;
+    return static_cast<int>(size_++);
+  }
+  const Node& operator[](int i) const { return blocks_[i >> kBlockBits][i & ((1 << kBlockBits) - 1)]; }
+  size_t size() const { return size_; }
+  void clear() { size_ = 0; }  // keeps the blocks
+
+ private:
+  std::vector<std::unique_ptr<Node[]>> blocks_;
+  size_t size_ = 0;
+};
+
+// Per-caller state of grid queries (which faces this query has seen), so that callers working
+// on disjoint parts of the surface can query side by side.
+struct GridScratch {
+  std::vector<std::uint32_t> stamp;  // per face: last query that saw it
+  std::uint32_t query = 0;
+};
+
 class FaceGrid {
  public:
-  // Indexes every live face of m in cells of about the mean edge length (enlarged so that the
+  // Faces added by different callers side by side go to different pools (0 .. kPools-1).
+  static constexpr int kPools = 3;
+
+  // Indexes every live face of m in cells of about the mean face extent (enlarged so that the
   // grid has at most about max_cells cells).
   void build(const Mesh& m, long max_cells, int threads);
   // Makes f findable at its current position (after a collapse changed it, or a new face).
-  void add(const Mesh& m, Mesh::FaceHandle f);
+  // Callers adding side by side use different pools and cells (see cell_boundary).
+  void add(const Mesh& m, Mesh::FaceHandle f, int pool = 0);
   // Faces added since the last build (stale copies pile up; rebuild when there are many).
-  long added_since_build() const { return static_cast<long>(nodes_.size()); }
+  long added_since_build() const;
   long faces_at_build() const { return faces_at_build_; }
+  // The cell boundary nearest to coordinate x along axis (callers that add side by side split
+  // the surface there, so that no cell is written by two of them).
+  double cell_boundary(int axis, double x) const;
   // Calls fn(const BoxedFace&) for the indexed faces whose (possibly stale) box overlaps
   // [lo, hi], until it returns true once per face (fn returns false when a finer box test
   // rejects that copy of the face; a newer copy with the current box may follow). The face may
   // be dead or have moved, so fn checks it.
   template <class Fn>
-  void for_each_near(const Vec3& lo, const Vec3& hi, Fn&& fn);
+  void for_each_near(const Vec3& lo, const Vec3& hi, GridScratch* scratch, Fn&& fn) const;
 
  private:
   void cell_range(const Vec3& lo, const Vec3& hi, int* c0, int* c1) const;
   long cell_index(int x, int y, int z) const { return (static_cast<long>(z) * dim_[1] + y) * dim_[0] + x; }
   static BoxedFace boxed(const Mesh& m, Mesh::FaceHandle f);
+  // overflow node references: pool in the top bits, index below
+  static constexpr int kPoolShift = 29;
+  const NodePool::Node& node(int ref) const { return pools_[ref >> kPoolShift][ref & ((1 << kPoolShift) - 1)]; }
   Vec3 origin_;
-  double inv_cell_ = 1;
+  double cell_ = 1, inv_cell_ = 1;
   int dim_[3] = {1, 1, 1};
   long faces_at_build_ = 0;
   std::vector<int> start_;                 // static CSR: faces per cell at build time
   std::vector<BoxedFace> items_;
   std::vector<int> head_;                  // overflow: first node per cell, -1 = none
-  std::vector<std::pair<BoxedFace, int>> nodes_;  // overflow nodes: {face, next}
-  std::vector<std::uint32_t> stamp_;       // per face: last query that saw it
-  std::uint32_t query_ = 0;
+  NodePool pools_[kPools];                 // overflow nodes, by the pool their adder used
 };
 
 template <class Fn>
-void FaceGrid::for_each_near(const Vec3& lo, const Vec3& hi, Fn&& fn) {
+void FaceGrid::for_each_near(const Vec3& lo, const Vec3& hi, GridScratch* scratch, Fn&& fn) const {
   int c0[3], c1[3];
   cell_range(lo, hi, c0, c1);
-  ++query_;
-  if (query_ == 0) {
-    std::fill(stamp_.begin(), stamp_.end(), 0u);
-    query_ = 1;
+  std::vector<std::uint32_t>& stamp = scratch->stamp;
+  if (++scratch->query == 0) {
+    std::fill(stamp.begin(), stamp.end(), 0u);
+    scratch->query = 1;
   }
+  const std::uint32_t q = scratch->query;
   auto visit = [&](const BoxedFace& b) {
     if (b.lo[0] > hi[0] || b.lo[1] > hi[1] || b.lo[2] > hi[2] || b.hi[0] < lo[0] || b.hi[1] < lo[1] ||
         b.hi[2] < lo[2])
       return;
-    if (b.face >= static_cast<int>(stamp_.size())) stamp_.resize(b.face + 1024, 0u);
-    if (stamp_[b.face] == query_) return;
+    if (b.face >= static_cast<int>(stamp.size())) stamp.resize(b.face + 4096, 0u);
+    if (stamp[b.face] == q) return;
     if (!fn(b)) return;  // the caller's box filter said no: another copy may still say yes
-    stamp_[b.face] = query_;
+    stamp[b.face] = q;
   };
   for (int z = c0[2]; z <= c1[2]; ++z)
     for (int y = c0[1]; y <= c1[1]; ++y)
       for (int x = c0[0]; x <= c1[0]; ++x) {
         const long c = cell_index(x, y, z);
         for (int i = start_[c]; i < start_[c + 1]; ++i) visit(items_[i]);
-        for (int n = head_[c]; n >= 0; n = nodes_[n].second) visit(nodes_[n].first);
+        for (int n = head_[c]; n >= 0; n = node(n).second) visit(node(n).first);
       }
 }
 
@@ -105,7 +150,8 @@ bool ring_is_flat(const Vec3& v, const Vec3* ring, int n, double eps);
 
 // Do the new triangles (vertex ids into m) cut any live face of m other than those in
 // `replaced` (the faces they replace), or each other?
-bool new_faces_intersect(const Mesh& m, FaceGrid& grid, const std::vector<TriRef>& fresh,
-                         const Mesh::FaceHandle* replaced, int n_replaced, double eps);
+bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, GridScratch* scratch,
+                         const std::vector<TriRef>& fresh, const Mesh::FaceHandle* replaced, int n_replaced,
+                         double eps);
 
 }  // namespace feaprep
