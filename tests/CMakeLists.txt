@@ -9,6 +9,7 @@ add_subdirectory(bad_input)
 # cleanly when it is absent.
 set(FEAPREP_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Extra test parts")
 
+
 # Unit tests of the library, one file per source file.
 add_executable(unit_tests
   kernels/collapse_math_test.cpp
@@ -17,7 +18,8 @@ add_executable(unit_tests
   simplify/simplify_test.cpp)
 target_include_directories(unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(unit_tests PRIVATE feaprep_simplify GTest::gtest_main)
-target_compile_definitions(unit_tests PRIVATE FEAPREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(unit_tests PRIVATE FEAPREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           FEAPREP_SHARED_DATA="${FEAPREP_SHARED_DATA}")
 gtest_discover_tests(unit_tests PROPERTIES LABELS unit TIMEOUT 120)
 
 # Property tests: the invariants of every output, checked by feaprep_check (CGAL).

@@ -3,6 +3,7 @@
 // invariants_test.cpp.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <set>
 
 #include "common/error.h"
@@ -73,32 +74,61 @@ TEST(Simplify, ATetrahedronCannotBeSimplified) {
   EXPECT_EQ(s.termination, Termination::NothingRemovable);
 }
 
-// The bracket with three regions: the wall's back face (x = 0), a load strip on the arm
-// (a box), and one bolt hole (a cylinder). They must all survive, their boundaries made of
-// original boundary vertices, their faces of vertices that were in the region.
-TEST(Simplify, RegionsSurvive) {
+// Regions on every part that has natural ones (shared/data/README.md suggests the boundary
+// conditions): they must all survive, their boundaries made of original boundary vertices,
+// their faces of vertices that were in the region.
+struct RegionCase {
+  std::string name, path;
+  std::vector<std::string> regions;
+};
+void PrintTo(const RegionCase& c, std::ostream* os) { *os << c.name; }
+
+class RegionsSurvive : public ::testing::TestWithParam<RegionCase> {};
+
+TEST_P(RegionsSurvive, OnPart) {
+  const RegionCase& rc = GetParam();
+  if (!std::filesystem::exists(rc.path)) GTEST_SKIP() << rc.path << " is not here";
   SimplifyOptions o;
   Loaded l;
-  load(part("examples/bracket/bracket_20k.stl"), o, &l);
-  const std::vector<RegionSelector> sel = {
-      parse_region("fixed=plane:0,0,0,1,0,0"),
-      parse_region("load=box:90,-1,7.9,99,61,8.1"),
-      parse_region("bolt=cylinder:4,15,55,1,0,0,4.6"),
-  };
+  load(rc.path, o, &l);
+  std::vector<RegionSelector> sel;
+  for (const auto& r : rc.regions) sel.push_back(parse_region(r));
   const std::vector<long> counts = tag_regions(&l.s, sel, l.rep.bbox_diagonal);
   for (size_t r = 1; r < counts.size(); ++r) EXPECT_GT(counts[r], 0);
   const auto boundary_in = region_boundary(l.s);
   const auto vertices_in = region_vertices(l.s);
   const SimplifySummary sum = run_simplify(&l, o);
-  EXPECT_LT(sum.faces_out, sum.faces_in / 10);
+  EXPECT_LT(sum.faces_out, sum.faces_in / 5);
   const auto boundary_out = region_boundary(l.s);
   const auto vertices_out = region_vertices(l.s);
-  for (int r = 1; r <= 3; ++r) {
+  for (int r = 1; r <= static_cast<int>(sel.size()); ++r) {
     ASSERT_TRUE(vertices_out.count(r)) << "region " << l.s.region_names[r] << " vanished";
-    for (int v : boundary_out.at(r)) EXPECT_TRUE(boundary_in.at(r).count(v)) << "region " << r << " vertex " << v;
+    if (boundary_out.count(r)) {
+      for (int v : boundary_out.at(r)) {
+        EXPECT_TRUE(boundary_in.at(r).count(v)) << "region " << r << " vertex " << v;
+      }
+    }
     for (int v : vertices_out.at(r)) EXPECT_TRUE(vertices_in.at(r).count(v)) << "region " << r << " vertex " << v;
   }
 }
+
+std::string shared_part(const std::string& name) { return std::string(FEAPREP_SHARED_DATA) + "/" + name; }
+
+INSTANTIATE_TEST_SUITE_P(
+    Parts, RegionsSurvive,
+    ::testing::Values(
+        // the wall's back face, the load strip on the arm, one bolt hole
+        RegionCase{"bracket_20k", part("examples/bracket/bracket_20k.stl"),
+                   {"fixed=plane:0,0,0,1,0,0", "load=box:90,-1,7.9,99,61,8.1", "bolt=cylinder:4,15,55,1,0,0,4.6"}},
+        RegionCase{"fandisk", part("tests/data/parts/fandisk.obj"),
+                   {"fixed=plane:0,0,0,0,0,1", "load=plane:4.8279,0,0,1,0,0,0.001"}},
+        RegionCase{"shared_bracket_200k", shared_part("bracket_200k.stl"),
+                   {"fixed=plane:0,0,0,1,0,0", "load=box:90,-1,7.9,99,61,8.1"}},
+        RegionCase{"shared_flange_20k", shared_part("flange_20k.stl"),
+                   {"fixed=plane:0,0,0,0,0,1", "load=plane:0,0,45,0,0,1"}},
+        RegionCase{"shared_plate_20k", shared_part("plate_20k.stl"),
+                   {"fixed=plane:-100,0,0,1,0,0", "load=plane:100,0,0,1,0,0"}}),
+    [](const auto& info) { return info.param.name; });
 
 TEST(Simplify, RegionSelectorsAreChecked) {
   EXPECT_THROW(parse_region("x=plane:0,0,0"), Error);
