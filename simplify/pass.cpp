@@ -261,10 +261,10 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
   res.t_kernels = seconds_since(t0);
 
   // 4. CPU tests and apply (apply_candidates). Large passes are applied as two halves of the
-  // surface side by side, split across the longest axis on a grid cell boundary; candidates
-  // whose ring reaches across the split (a thin band) follow, alone. The split does not depend
-  // on the thread count, so neither does the result. Each half may use half of the room left
-  // in the volume budget and in each region.
+  // surface side by side, split across the longest axis on a grid cell boundary (flat
+  // candidates first, then the others); candidates whose ring reaches across the split (a thin
+  // band) follow, alone. The split does not depend on the thread count, so neither does the
+  // result. Each half may use half of the room left in the volume budget and in each region.
   t0 = Clock::now();
   const long n_cand = static_cast<long>(pc.list.size());
   std::vector<std::uint8_t> flat(n_cand, 0);
@@ -285,10 +285,6 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
   });
   std::vector<long> band;
   if (!st->general_on && options.target_faces == 0 && n_cand >= kSplitCandidates) {
-    // a non-flat candidate needs the grid: build it now, before the halves start
-    bool need_grid = false;
-    for (long i = 0; i < n_cand && !need_grid; ++i) need_grid = !flat[i];
-    if (need_grid) st->query_grid();
     Vec3 lo(INFINITY, INFINITY, INFINITY), hi(-INFINITY, -INFINITY, -INFINITY);
     for (const auto& b : ring_box) {
       lo.minimize(b[0]);
@@ -296,27 +292,43 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
     }
     const Vec3 ext = hi - lo;
     const int axis = ext[0] >= ext[1] && ext[0] >= ext[2] ? 0 : (ext[1] >= ext[2] ? 1 : 2);
-    std::vector<double> coord(n_cand);
-    for (long i = 0; i < n_cand; ++i) coord[i] = m.point(pc.list[i].v)[axis];
-    std::nth_element(coord.begin(), coord.begin() + n_cand / 2, coord.end());
-    double cut = coord[n_cand / 2];
-    if (st->grid_ready) cut = st->grid.cell_boundary(axis, cut);
     const double margin = 1e4 * st->eps;  // far more than the float rounding of the grid's boxes
-    std::vector<long> side[2];
-    for (long i = 0; i < n_cand; ++i) {
-      if (ring_box[i][1][axis] < cut - margin) side[0].push_back(i);
-      else if (ring_box[i][0][axis] > cut + margin) side[1].push_back(i);
-      else band.push_back(i);
-    }
-    ApplyScope half[2] = {make_scope(*st, 0.5, 1), make_scope(*st, 0.5, 2)};
-    for (size_t r = 0; r < half[0].quota.size(); ++r) {
-      half[1].quota[r] = half[0].quota[r] - half[0].quota[r] / 2;
-      half[0].quota[r] = half[0].quota[r] / 2;
-    }
-    parallel_for(2, st->threads, 1, [&](long k) {
-      apply_candidates(st, options, pc, results, table, flat, side[k], &half[k]);
-    });
-    for (const ApplyScope& k : half) merge_scope(st, k, &res);
+    // Applies `which` as two halves side by side, cut at their median along the axis (on a
+    // cell boundary of the grid, when there is one); returns the candidates that straddle.
+    auto run_halves = [&](const std::vector<long>& which) {
+      std::vector<long> straddle;
+      if (which.empty()) return straddle;
+      std::vector<double> coord(which.size());
+      for (size_t i = 0; i < which.size(); ++i) coord[i] = m.point(pc.list[which[i]].v)[axis];
+      std::nth_element(coord.begin(), coord.begin() + coord.size() / 2, coord.end());
+      double cut = coord[coord.size() / 2];
+      if (st->grid_ready) cut = st->grid.cell_boundary(axis, cut);
+      std::vector<long> side[2];
+      for (long i : which) {
+        if (ring_box[i][1][axis] < cut - margin) side[0].push_back(i);
+        else if (ring_box[i][0][axis] > cut + margin) side[1].push_back(i);
+        else straddle.push_back(i);
+      }
+      ApplyScope half[2] = {make_scope(*st, 0.5, 1), make_scope(*st, 0.5, 2)};
+      for (size_t r = 0; r < half[0].quota.size(); ++r) {
+        half[1].quota[r] = half[0].quota[r] - half[0].quota[r] / 2;
+        half[0].quota[r] = half[0].quota[r] / 2;
+      }
+      parallel_for(2, st->threads, 1, [&](long k) {
+        apply_candidates(st, options, pc, results, table, flat, side[k], &half[k]);
+      });
+      for (const ApplyScope& k : half) merge_scope(st, k, &res);
+      return straddle;
+    };
+    // Flat candidates first: they need no grid. Then, if any other needs it, the grid is built
+    // (on the surface as it now is, smaller) and the others go, cut on its cells.
+    std::vector<long> flat_ones, others;
+    for (long i = 0; i < n_cand; ++i) (flat[i] ? flat_ones : others).push_back(i);
+    band = run_halves(flat_ones);
+    if (!others.empty()) st->query_grid();
+    const std::vector<long> more = run_halves(others);
+    band.insert(band.end(), more.begin(), more.end());
+    std::sort(band.begin(), band.end());  // candidate order
   } else {
     band.resize(n_cand);
     for (long i = 0; i < n_cand; ++i) band[i] = i;
