@@ -51,7 +51,7 @@ void unstick_ring(PassState* st, const Candidate& c, const Mesh::HalfedgeHandle*
 }
 
 // Candidates in a pass from which on the apply phase runs as two halves side by side.
-constexpr long kSplitCandidates = 20000;
+constexpr long kSplitCandidates = 2000;
 
 // A scope with `share` of the room left in the volume budget and in every region.
 ApplyScope make_scope(const PassState& st, double share, int pool) {
