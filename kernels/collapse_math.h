@@ -194,6 +194,31 @@ FP_FN real fp_point_triangle_dist2(real3 p, real3 a, real3 b, real3 c) {
   return h * h / v_len2(nrm);
 }
 
+/* Does the ball (c, r) meet triangle (a, b, t)? The same answer as
+ * fp_point_triangle_dist2(c, a, b, t) <= r * r, reached faster for the two common cases: the
+ * ball far from the triangle's plane (no), and the center above the triangle's interior (yes,
+ * once the plane is within r). Only the rest needs the edge distances. */
+FP_FN real fp_segment_point_dist2(real3 p, real3 a, real3 b) {
+  real3 ab = v_sub(b, a), ap = v_sub(p, a);
+  real t = v_dot(ap, ab);
+  if (t <= 0) return v_len2(ap);
+  real l = v_len2(ab);
+  if (t >= l) return v_len2(v_sub(p, b));
+  return v_len2(ap) - t * t / l;
+}
+FP_FN int fp_ball_meets_triangle(real3 c, real r, real3 a, real3 b, real3 t) {
+  real3 n = v_cross(v_sub(b, a), v_sub(t, a));
+  real nn = v_len2(n);
+  real h = v_dot(v_sub(c, a), n);
+  real r2 = r * r;
+  if (h * h > r2 * nn) return 0; /* farther than r from the plane */
+  if (nn > 0 && v_dot(v_cross(v_sub(b, a), v_sub(c, a)), n) >= 0 && v_dot(v_cross(v_sub(t, b), v_sub(c, b)), n) >= 0 &&
+      v_dot(v_cross(v_sub(a, t), v_sub(c, t)), n) >= 0)
+    return 1; /* above the interior, within r of the plane */
+  return fp_segment_point_dist2(c, a, b) <= r2 || fp_segment_point_dist2(c, b, t) <= r2 ||
+         fp_segment_point_dist2(c, t, a) <= r2;
+}
+
 /* Cheap box test (paper 5.5, intersect2D): does the sphere's bounding box overlap the
  * triangle's bounding box? */
 FP_FN int fp_sphere_box_overlap(real3 c, real r, real3 a, real3 b, real3 t) {
@@ -213,9 +238,7 @@ FP_FN int fp_zone_face(int n, int open, const real3* ring, int j, real3 c, real 
   real r2 = r * r;
   if (hint >= 0 && fp_face_survives(n, open, j, hint)) {
     int hp = hint == n - 1 ? 0 : hint + 1;
-    if (fp_sphere_box_overlap(c, r, ring[j], ring[hint], ring[hp]) &&
-        fp_point_triangle_dist2(c, ring[j], ring[hint], ring[hp]) <= r2)
-      return hint;
+    if (fp_ball_meets_triangle(c, r, ring[j], ring[hint], ring[hp])) return hint;
   }
   int best = -1;
   real best_d2 = 0;

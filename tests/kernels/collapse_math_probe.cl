@@ -13,5 +13,5 @@ __kernel void probe(__global const double* ring_in, __global double* out) {
   real dv[FEAPREP_EDGES_TRIED]; int ok[FEAPREP_EDGES_TRIED]; int order[FEAPREP_EDGES_TRIED];
   for (int e = 0; e < c; ++e) { dv[e] = fp_edge_volume(6, 0, v, ring, slots[e]); ok[e] = fp_edge_flip_ok(6, 0, v, ring, slots[e], 0.17, 1e-8); }
   int m = fp_rank_edges(c, dv, ok, order);
-  out[0] = fp_zone_face(6, 0, ring, slots[0], v, 0.1, 1) + m + fp_point_triangle_dist2(v, ring[0], ring[1], ring[2]);
+  out[0] = fp_zone_face(6, 0, ring, slots[0], v, 0.1, 1) + m + fp_point_triangle_dist2(v, ring[0], ring[1], ring[2]) + fp_ball_meets_triangle(v, 0.1, ring[0], ring[1], ring[2]);
 }

@@ -93,6 +93,33 @@ TEST(CollapseMath, PointTriangleDistanceByRegion) {
   EXPECT_DOUBLE_EQ(fp_point_triangle_dist2(P(3, 0, 0), a, b, c), 4.0);        // vertex b
 }
 
+// The fast ball-triangle predicate gives the answer of the exact distance, on random
+// triangles and balls (a fixed seed; a handful of shapes: thin, large, tiny).
+TEST(CollapseMath, BallMeetsTriangleAgreesWithTheDistance) {
+  unsigned state = 12345u;
+  auto uniform = [&]() {
+    state = state * 1664525u + 1013904223u;
+    return (state >> 8) / 16777216.0 * 2.0 - 1.0;
+  };
+  int agree = 0, total = 0, hits = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const double scale = i % 3 == 0 ? 0.01 : 1.0;
+    const real3 a = P(uniform(), uniform(), uniform()), b = P(uniform(), uniform(), uniform() * scale);
+    const real3 t = P(uniform() * scale, uniform(), uniform());
+    const real3 c = P(uniform() * 1.5, uniform() * 1.5, uniform() * 1.5);
+    const double r = 0.05 + 0.5 * (uniform() + 1);
+    const double d2 = fp_point_triangle_dist2(c, a, b, t);
+    if (std::fabs(d2 - r * r) < 1e-9) continue;  // too close to call in floating point
+    const bool exact = d2 <= r * r;
+    hits += exact;
+    agree += fp_ball_meets_triangle(c, r, a, b, t) == exact;
+    ++total;
+  }
+  EXPECT_EQ(agree, total);
+  EXPECT_GT(hits, total / 10);
+  EXPECT_LT(hits, total - total / 10);
+}
+
 TEST(CollapseMath, ZoneFaceFindsTheNearestSurvivingFace) {
   real3 ring[6];
   hexagon(ring);
