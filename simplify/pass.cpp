@@ -1,5 +1,4 @@
 // pass.cpp: one simplification pass (pass.h).
-#include "common/error.h"
 #include "simplify/pass.h"
 
 #include <algorithm>
@@ -7,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "common/error.h"
 #include "common/parallel_for.h"
 #include "simplify/criteria/link_condition.h"
 #include "simplify/curvature.h"
