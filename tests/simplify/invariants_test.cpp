@@ -43,6 +43,25 @@ std::string make_input(const PartCase& c, const ScratchDir& dir) {
         .write_off(p);
     return p;
   }
+  if (c.name == "three_components") {
+    // a fine wavy box, a second one beside it and a lone tetrahedron: every component must
+    // stay a valid closed surface (the tetrahedron cannot lose a vertex)
+    SoupText a = wavy_box(10, 10, 3, 20, [](double x, double y) { return 0.3 * std::sin(x) * std::cos(y); });
+    const SoupText b = wavy_box(6, 6, 6, 12, [](double, double) { return 0.0; });
+    auto append = [&a](const SoupText& t, double dx) {
+      const int base = static_cast<int>(a.v.size());
+      for (auto p : t.v) a.v.push_back({p[0] + dx, p[1], p[2]});
+      for (auto f : t.f) a.f.push_back({f[0] + base, f[1] + base, f[2] + base});
+    };
+    append(b, 14);
+    SoupText tet;
+    tet.v = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    tet.f = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+    append(tet, 25);
+    const std::string p = dir / "three_components.off";
+    a.write_off(p);
+    return p;
+  }
   return c.path;
 }
 
@@ -117,6 +136,7 @@ std::vector<PartCase> parts() {
       {"bracket_20k", source("examples/bracket/bracket_20k.stl"), "1.3%", "0.1%"},
       {"bracket_20k_radii_file", source("examples/bracket/bracket_20k.stl"), "", "0.1%", true},
       {"thin_wavy_wall", "", "1.3%", "1%"},
+      {"three_components", "", "1.3%", "0.1%"},
   };
   for (const char* name : {"flange_20k", "plate_20k", "bracket_200k", "flange_200k", "plate_200k"}) {
     std::string n = name;
