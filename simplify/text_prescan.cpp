@@ -135,13 +135,21 @@ void check_off(const std::string& path) {
                    std::to_string(nf) + " faces, the file has only " + std::to_string(lines) + " data lines");
 }
 
-// ASCII PLY: the vertex and face element counts must be met by the lines that follow.
-void check_ply(const std::string& path) {
-  std::ifstream in(path);
+// A PLY header: its format and its elements with their property names, in order.
+struct PlyElement {
+  std::string name;
+  long count = 0;
+  std::vector<std::string> props;
+};
+struct PlyHeader {
+  bool ascii = false;
+  std::vector<PlyElement> elements;
+};
+// Reads the header from `in` (positioned at the start); `in` is left at the first data line.
+PlyHeader read_ply_header(std::istream& in, const std::string& path) {
+  PlyHeader h;
   std::string line;
   if (!std::getline(in, line) || line.rfind("ply", 0) != 0) fail(path, "not a PLY file (no 'ply' magic)");
-  long total = 0;
-  bool ascii = false;
   while (std::getline(in, line)) {
     std::istringstream w(line);
     std::string key;
@@ -149,17 +157,32 @@ void check_ply(const std::string& path) {
     if (key == "format") {
       std::string f;
       w >> f;
-      ascii = f == "ascii";
+      h.ascii = f == "ascii";
     } else if (key == "element") {
-      std::string name;
-      long n = 0;
-      w >> name >> n;
-      total += n;
+      PlyElement e;
+      w >> e.name >> e.count;
+      h.elements.push_back(e);
+    } else if (key == "property" && !h.elements.empty()) {
+      std::string type, name;
+      w >> type;
+      if (type == "list") w >> type >> type;
+      w >> name;
+      h.elements.back().props.push_back(name);
     } else if (key == "end_header") {
       break;
     }
   }
-  if (!ascii) return;  // binary PLY: OpenMesh's reader checks the stream
+  return h;
+}
+
+// ASCII PLY: the element counts must be met by the lines that follow.
+void check_ply(const std::string& path) {
+  std::ifstream in(path);
+  const PlyHeader h = read_ply_header(in, path);
+  if (!h.ascii) return;  // binary PLY: OpenMesh's reader checks the stream
+  long total = 0;
+  for (const auto& e : h.elements) total += e.count;
+  std::string line;
   long lines = 0;
   while (lines < total && std::getline(in, line))
     if (line.find_first_not_of(" \t\r") != std::string::npos) ++lines;
@@ -243,36 +266,13 @@ void scan_stl(const std::string& path) {
 
 void scan_ply(const std::string& path) {
   std::ifstream in(path);
+  const PlyHeader header = read_ply_header(in, path);
+  const std::vector<PlyElement>& elements = header.elements;
   std::string line;
-  std::getline(in, line);
-  struct Element { std::string name; long count = 0; std::vector<std::string> props; };
-  std::vector<Element> elements;
-  bool ascii = false;
-  while (std::getline(in, line)) {
-    std::istringstream w(line);
-    std::string key;
-    w >> key;
-    if (key == "format") {
-      std::string f;
-      w >> f;
-      ascii = f == "ascii";
-    } else if (key == "element") {
-      Element e;
-      w >> e.name >> e.count;
-      elements.push_back(e);
-    } else if (key == "property" && !elements.empty()) {
-      std::string type, name;
-      w >> type;
-      if (type == "list") w >> type >> type;
-      w >> name;
-      elements.back().props.push_back(name);
-    } else if (key == "end_header") {
-      break;
-    }
-  }
+  const bool ascii = header.ascii;
   if (!ascii) return;
   long tri = 0;
-  for (const Element& e : elements) {
+  for (const PlyElement& e : elements) {
     for (long i = 0; i < e.count && std::getline(in, line); ++i) {
       std::istringstream ss(line);
       if (e.name == "vertex") {
