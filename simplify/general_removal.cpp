@@ -10,6 +10,7 @@
 #include <limits>
 
 #include "common/error.h"
+#include "simplify/criteria/link_condition.h"
 #include "simplify/pass.h"
 
 namespace feaprep {
@@ -48,7 +49,7 @@ GeneralOutcome try_general_removal(PassState* st, ApplyScope* scope, const Simpl
   const double cos_max = st->eval.cos_max_flip;
   auto diagonal_ok = [&](int a, int b) {
     if (b - a == 1 || (a == 0 && b == n - 1)) return true;  // a side of the polygon
-    return !m.find_halfedge(uh[a], uh[b]).is_valid();
+    return !edge_exists(m, uh[a], uh[b]);
   };
   auto tri_cost = [&](int i, int k, int j) {
     const real3 nt = fp_face_normal(u[i], u[k], u[j]);
