@@ -1,5 +1,8 @@
 // cpu_backend.cpp: the CPU reference backend. The loops here are the host-side twins of the
 // __kernel wrappers: load a candidate into private arrays, call collapse_math.h, store.
+#include <algorithm>
+#include <utility>
+
 #include "common/parallel_for.h"
 #include "kernels/backend.h"
 
@@ -95,22 +98,28 @@ class CpuBackend final : public Backend {
   void evaluate(const std::vector<CandidateRow>& rows, const ZoneTable& zones, const EvalOptions& options,
                 std::vector<RowResult>* results) override {
     results->resize(rows.size());
+    // one loop over the candidates of all rows, in small chunks: a late pass has few
+    // candidates, each with thousands of zones, and the threads must share them
+    std::vector<std::pair<int, int>> items;  // (row, candidate)
     for (size_t i = 0; i < rows.size(); ++i) {
-      const CandidateRow& row = rows[i];
-      RowResult& out = (*results)[i];
-      const int count = row.size(), n = row.valence;
-      out.candidate.assign(count, CandidateResult{});
-      out.zone_face.assign(row.zone_id.size(), -1);
-      // Each candidate is independent (independent set) and writes only its own results, so
-      // they do not depend on the thread count.
-      parallel_for(count, threads_, 64, [&](long c) {
-        const int z0 = row.zone_begin[c];
-        out.candidate[c] = evaluate_candidate(
-            n, row.open[c] != 0, row.allowed[c], &row.position[3 * c],
-            &row.ring[3 * static_cast<size_t>(n) * c], row.zone_count(c), &row.zone_id[z0],
-            &row.zone_hint[z0], zones, options, &out.zone_face[z0]);
-      });
+      (*results)[i].candidate.assign(rows[i].size(), CandidateResult{});
+      (*results)[i].zone_face.assign(rows[i].zone_id.size(), -1);
+      for (int c = 0; c < rows[i].size(); ++c) items.emplace_back(static_cast<int>(i), c);
     }
+    const long count = static_cast<long>(items.size());
+    const long chunk = std::max(1L, count / (16L * threads_));
+    // Each candidate is independent (independent set) and writes only its own results, so
+    // they do not depend on the thread count.
+    parallel_for(count, threads_, chunk, [&](long t) {
+      const CandidateRow& row = rows[items[t].first];
+      RowResult& out = (*results)[items[t].first];
+      const int c = items[t].second, n = row.valence;
+      const int z0 = row.zone_begin[c];
+      out.candidate[c] = evaluate_candidate(n, row.open[c] != 0, row.allowed[c], &row.position[3 * c],
+                                            &row.ring[3 * static_cast<size_t>(n) * c], row.zone_count(c),
+                                            &row.zone_id[z0], &row.zone_hint[z0], zones, options,
+                                            &out.zone_face[z0]);
+    });
   }
   std::string name() const override { return "cpu"; }
   int threads_used() const override { return threads_; }
