@@ -3,6 +3,7 @@
 // zones it must keep: its own zone first, then the active zones of its ring faces.
 // Two parallel sweeps around a cheap serial one: (1) each candidate's ring and zone count,
 // (2) serial: rows and offsets, in candidate order, (3) each candidate fills its slots.
+#include <algorithm>
 #include <array>
 
 #include "common/parallel_for.h"
@@ -15,13 +16,15 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vec
                        const std::vector<std::uint32_t>& allowed, int threads, PassCandidates* out) {
   const Mesh& m = s.mesh;
   const long count = static_cast<long>(chosen.size());
+  // small chunks: late passes have few candidates with thousands of zones each
+  const long chunk = std::max(1L, count / (16L * std::max(1, threads)));
   out->list.assign(count, Candidate());
   out->rows.clear();
 
   // (1) rings and zone counts
   std::vector<int> n_zones(count, 0);
   std::vector<std::array<Mesh::HalfedgeHandle, FEAPREP_MAX_VALENCE>> rings(count);
-  parallel_for(count, threads, 1024, [&](long i) {
+  parallel_for(count, threads, chunk, [&](long i) {
     Candidate& c = out->list[i];
     c.v = Mesh::VertexHandle(chosen[i]);
     c.n = ring_halfedges(m, c.v, rings[i].data(), FEAPREP_MAX_VALENCE);
@@ -29,10 +32,7 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vec
     c.allowed = allowed[chosen[i]];
     int nz = 1;
     const int nf = c.open ? c.n - 1 : c.n;
-    for (int k = 0; k < nf; ++k) {
-      const int* first = nullptr;
-      nz += zones.zones_on(m.face_handle(rings[i][k]).idx(), &first);
-    }
+    for (int k = 0; k < nf; ++k) nz += zones.zones_on(m.face_handle(rings[i][k]).idx());
     n_zones[i] = nz;
   });
 
@@ -70,7 +70,7 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vec
   }
 
   // (3) fill
-  parallel_for(count, threads, 1024, [&](long i) {
+  parallel_for(count, threads, chunk, [&](long i) {
     const Candidate& c = out->list[i];
     kernels::CandidateRow& row = out->rows[c.row];
     const auto& h = rings[i];
@@ -88,14 +88,11 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vec
     row.zone_id[z] = c.v.idx();  // its own zone (error_zones.h: zone = vertex idx as built)
     row.zone_hint[z++] = -1;
     const int nf = c.open ? c.n - 1 : c.n;
-    for (int k = 0; k < nf; ++k) {
-      const int* first = nullptr;
-      const int cnt = zones.zones_on(m.face_handle(h[k]).idx(), &first);
-      for (int t = 0; t < cnt; ++t) {
-        row.zone_id[z] = first[t];
+    for (int k = 0; k < nf; ++k)
+      zones.for_each_on(m.face_handle(h[k]).idx(), [&](int zone) {
+        row.zone_id[z] = zone;
         row.zone_hint[z++] = static_cast<std::int8_t>(k);
-      }
-    }
+      });
   });
 }
 
