@@ -32,7 +32,10 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vec
     c.allowed = allowed[chosen[i]];
     int nz = 1;
     const int nf = c.open ? c.n - 1 : c.n;
-    for (int k = 0; k < nf; ++k) nz += zones.zones_on(m.face_handle(rings[i][k]).idx());
+    for (int k = 0; k < nf; ++k) {
+      const int* first = nullptr;
+      nz += zones.zones_on(m.face_handle(rings[i][k]).idx(), &first);
+    }
     n_zones[i] = nz;
   });
 
@@ -88,11 +91,14 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vec
     row.zone_id[z] = c.v.idx();  // its own zone (error_zones.h: zone = vertex idx as built)
     row.zone_hint[z++] = -1;
     const int nf = c.open ? c.n - 1 : c.n;
-    for (int k = 0; k < nf; ++k)
-      zones.for_each_on(m.face_handle(h[k]).idx(), [&](int zone) {
-        row.zone_id[z] = zone;
+    for (int k = 0; k < nf; ++k) {
+      const int* first = nullptr;
+      const int cnt = zones.zones_on(m.face_handle(h[k]).idx(), &first);
+      for (int t = 0; t < cnt; ++t) {
+        row.zone_id[z] = first[t];
         row.zone_hint[z++] = static_cast<std::int8_t>(k);
-      });
+      }
+    }
   });
 }
 
