@@ -16,6 +16,7 @@ packages=(
   libmeshoptimizer-dev   # benchmark peer
   python3                # small helper scripts of the test suite
   clang                  # checks that kernels/collapse_math.h is valid OpenCL C
+  tetgen                 # the tests check that TetGen accepts every simplified surface
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -22,13 +22,20 @@ target_compile_definitions(unit_tests PRIVATE FEAPREP_SOURCE_DIR="${PROJECT_SOUR
                            FEAPREP_SHARED_DATA="${FEAPREP_SHARED_DATA}")
 gtest_discover_tests(unit_tests PROPERTIES LABELS unit TIMEOUT 120)
 
-# Property tests: the invariants of every output, checked by feaprep_check (CGAL).
+# Property tests: the invariants of every output, checked by feaprep_check (CGAL) and by the
+# tetgen program (Debian package tetgen) when it is installed.
+find_program(FEAPREP_TETGEN_EXE tetgen)
+if(NOT FEAPREP_TETGEN_EXE)
+  set(FEAPREP_TETGEN_EXE "")
+  message(WARNING "tetgen not found: the invariants tests do not check that TetGen accepts the outputs")
+endif()
 add_executable(invariants_test simplify/invariants_test.cpp)
 target_include_directories(invariants_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(invariants_test PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(invariants_test PRIVATE
   FEAPREP_EXE="$<TARGET_FILE:feaprep>" FEAPREP_CHECK="$<TARGET_FILE:feaprep_check>"
-  FEAPREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FEAPREP_SHARED_DATA="${FEAPREP_SHARED_DATA}")
+  FEAPREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FEAPREP_SHARED_DATA="${FEAPREP_SHARED_DATA}"
+  FEAPREP_TETGEN="${FEAPREP_TETGEN_EXE}")
 add_dependencies(invariants_test feaprep feaprep_check)
 gtest_discover_tests(invariants_test PROPERTIES LABELS property TIMEOUT 600)
 

@@ -1,8 +1,9 @@
 // invariants_test: every design invariant (DESIGN.md, "Invariants") on every part we have,
 // checked with the independent CGAL checker (tests/check), not with the code under test:
 //   closed, 2-manifold, outward, free of self-intersections; every original vertex within
-//   its zone radius of the output; net volume change within the tolerance; the same output
-//   bytes on repeated runs and with 1 or 2 threads.
+//   its zone radius of the output; net volume change within the tolerance; TetGen (its
+//   command-line program) tetrahedralizes it; the same output bytes on repeated runs and with
+//   1 or 2 threads.
 // Parts: the bundled ones (tests/data/parts, examples/bracket), two drawn here (a thin wavy
 // wall and a part whose zones come from a radii file), and every part of ../shared/data when
 // that folder exists (skipped otherwise).
@@ -89,7 +90,7 @@ TEST_P(Invariants, HoldOnPart) {
     zone_args = "--radii " + quote(dir / "radii.txt");
     check_zone = zone_args;
   }
-  const std::string out = dir / "out.obj";
+  const std::string out = dir / "out.off";
   const std::string simplify = quote(FEAPREP_EXE) + " simplify " + quote(in) + " ";
   const RunResult r = run(simplify + quote(out) + " " + zone_args + " --volume-tol " + c.volume + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -117,9 +118,17 @@ TEST_P(Invariants, HoldOnPart) {
   // distance to the whole surface
   EXPECT_LE(j["max_zone_ratio"].get<double>(), summary["max_zone_use"].get<double>() + 1e-9);
 
+  // TetGen, the next stage, accepts it as a piecewise linear complex (it aborts on
+  // self-intersecting facets)
+  if (std::string(FEAPREP_TETGEN).size() > 0) {
+    const RunResult t = run(quote(FEAPREP_TETGEN) + " -pQ " + quote(out));
+    EXPECT_EQ(t.exit_code, 0) << "tetgen refused the output: " << t.out << t.err;
+    EXPECT_TRUE(fs::exists(dir / "out.1.ele"));
+  }
+
   // deterministic: the same bytes again, with 1 and with 2 threads
   for (const char* threads : {"1", "2"}) {
-    const std::string again = dir / (std::string("again") + threads + ".obj");
+    const std::string again = dir / (std::string("again") + threads + ".off");
     const RunResult r2 = run(simplify + quote(again) + " " + zone_args + " --volume-tol " + c.volume +
                              " --quiet --threads " + threads);
     ASSERT_EQ(r2.exit_code, 0) << r2.err;
