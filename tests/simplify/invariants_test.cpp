@@ -98,7 +98,9 @@ TEST_P(Invariants, HoldOnPart) {
   EXPECT_LT(summary["faces_out"].get<long>(), summary["faces_in"].get<long>());
   EXPECT_LE(summary["max_zone_use"].get<double>(), 1.0 + 1e-9);
   // the thin wall is where the self-intersection test has work to do: it must have fired
-  if (c.name == "thin_wavy_wall") EXPECT_GT(summary["rejected"]["intersection"].get<long>(), 0);
+  if (c.name == "thin_wavy_wall") {
+    EXPECT_GT(summary["rejected"]["intersection"].get<long>(), 0);
+  }
 
   // the independent check
   const RunResult chk = run(quote(FEAPREP_CHECK) + " --original " + quote(in) + " --simplified " + quote(out) +
