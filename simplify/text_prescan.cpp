@@ -191,6 +191,17 @@ void check_ply(const std::string& path) {
                    std::to_string(lines));
 }
 
+// One "k i1 .. ik" face record (OFF and PLY): an error if it repeats a vertex; advances the
+// triangle count *tri by the triangles it will become.
+void scan_face_record(const std::string& path, std::istream& ss, long* tri) {
+  long k = 0;
+  ss >> k;
+  std::vector<long> idx(std::max(0L, k));
+  for (auto& v : idx) ss >> v;
+  if (k >= 3 && has_repeat(idx)) fail(path, "face", *tri, "repeated vertex (" + join(idx) + ")");
+  *tri += std::max(1L, k - 2);
+}
+
 void scan_off(const std::string& path) {
   std::ifstream in(path);
   std::string line;
@@ -215,12 +226,7 @@ void scan_off(const std::string& path) {
   long tri = 0;
   for (long f = 0; f < nf && data_line(in, &line); ++f) {
     std::istringstream ss(line);
-    long k = 0;
-    ss >> k;
-    std::vector<long> idx(std::max(0L, k));
-    for (auto& i : idx) ss >> i;
-    if (k >= 3 && has_repeat(idx)) fail(path, "face", tri, "repeated vertex (" + join(idx) + ")");
-    tri += std::max(1L, k - 2);
+    scan_face_record(path, ss, &tri);
   }
 }
 
@@ -282,12 +288,7 @@ void scan_ply(const std::string& path) {
           if (p == "x" || p == "y" || p == "z") check_coordinate(path, i, t);
         }
       } else if (e.name == "face") {
-        long k = 0;
-        ss >> k;
-        std::vector<long> idx(std::max(0L, k));
-        for (auto& v : idx) ss >> v;
-        if (k >= 3 && has_repeat(idx)) fail(path, "face", tri, "repeated vertex (" + join(idx) + ")");
-        tri += std::max(1L, k - 2);
+        scan_face_record(path, ss, &tri);
       }
     }
   }
