@@ -1,0 +1,42 @@
+// linear_solve.h: K u = f for a symmetric positive definite K.
+//   direct:    CHOLMOD's supernodal Cholesky (Eigen::CholmodSupernodalLLT), with CHOLMOD's own
+//              fill-reducing ordering; exact to rounding, memory grows faster than the DOFs.
+//   iterative: conjugate gradients preconditioned with an incomplete Cholesky factor
+//              (Eigen::IncompleteCholesky, AMD ordering); little memory, stops at cg_tolerance.
+// auto picks direct up to direct_max_dofs and iterative above.
+#pragma once
+
+#include <string>
+
+#include <Eigen/Core>
+
+#include "fea/assemble.h"
+
+namespace feaprep::fea {
+
+struct LinearSolverOptions {
+  enum class Method { Auto, Direct, Iterative };
+  Method method = Method::Auto;
+  // Auto: the direct solver up to this many DOFs. A P2 tet mesh of 1.5M DOFs factors in a few
+  // GB (docs/solve.md, "Choosing the solver"); above that, memory rather than time runs out.
+  long direct_max_dofs = 1'500'000;
+  double cg_tolerance = 1e-10;  // relative residual |f - K u| / |f|
+  int cg_max_iterations = 0;    // 0: 20000
+};
+
+struct LinearSolveSummary {
+  std::string method;  // "cholmod" or "pcg"
+  long dofs = 0;
+  int iterations = 0;  // pcg only
+  double residual = 0; // relative, |f - K u| / |f|
+  double seconds = 0;
+};
+
+// Throws Error("solve", ...) when K is not positive definite or CG does not converge.
+Eigen::VectorXd solve_linear(const SparseMatrix& K, const Eigen::VectorXd& f,
+                             const LinearSolverOptions& options, LinearSolveSummary* summary);
+
+bool parse_method(const std::string& s, LinearSolverOptions::Method* m);
+std::string to_string(LinearSolverOptions::Method m);
+
+}  // namespace feaprep::fea
