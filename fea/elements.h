@@ -11,6 +11,7 @@
 #include <array>
 
 #include <Eigen/Core>
+#include <Eigen/LU>
 
 namespace feaprep::fea {
 

@@ -49,10 +49,10 @@ inline fea::TriSurface box_surface(std::array<double, 3> l, std::array<int, 3> n
 // A plate [-L/2, L/2] x [-W/2, W/2] x [0, t] with a through hole of radius a at the origin.
 // The rectangle's edge gets 4m points (its corners among them), each joined radially to a
 // point on the hole at the same angle through `rings` rings, graded towards the hole.
-// Regions: xmin, xmax (the ends), hole, other.
+// Regions: xmin, xmax (the ends), hole, other, xmin_mid (the strip of xmin next to y = 0).
 inline fea::TriSurface plate_with_hole(double L, double W, double t, double a, int m, int rings) {
   fea::TriSurface s;
-  s.region_names = {"", "xmin", "xmax", "hole", "other"};
+  s.region_names = {"", "xmin", "xmax", "hole", "other", "xmin_mid"};
   s.source = "plate_with_hole";
   // the rectangle's edge, counter-clockwise from (L/2, 0); m1 steps on a half short side,
   // m2 on a half long side
@@ -104,7 +104,8 @@ inline fea::TriSurface plate_with_hole(double L, double W, double t, double a, i
     const auto& q = rect[(k + 1) % n];
     int region = 4;
     if (std::abs(p[0] - L / 2) < 1e-12 && std::abs(q[0] - L / 2) < 1e-12) region = 2;
-    if (std::abs(p[0] + L / 2) < 1e-12 && std::abs(q[0] + L / 2) < 1e-12) region = 1;
+    if (std::abs(p[0] + L / 2) < 1e-12 && std::abs(q[0] + L / 2) < 1e-12)
+      region = std::abs(p[1] + q[1]) <= std::abs(p[1] - q[1]) + 1e-12 ? 5 : 1;  // 5: the strip at y = 0
     add(id(k, rings, 0), id(k + 1, rings, 1), id(k, rings, 1), region);
     add(id(k, rings, 0), id(k + 1, rings, 0), id(k + 1, rings, 1), region);
   }
