@@ -39,7 +39,11 @@ Eigen::VectorXd solve_linear(const SparseMatrix& K, const Eigen::VectorXd& f, co
     sum.method = "cholmod";
     Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> llt;
     llt.cholmod().print = 0;  // our message below, not CHOLMOD's
-    llt.compute(K);
+    llt.analyzePattern(K);
+    sum.seconds_analyze = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    llt.factorize(K);
+    sum.seconds_factor = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() - sum.seconds_analyze;
+    sum.factor_nonzeros = llt.cholmod().lnz;
     if (llt.info() != Eigen::Success)
       throw Error("solve", "", "", -1,
                   "the stiffness matrix is not positive definite (CHOLMOD could not factor it): "

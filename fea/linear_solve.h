@@ -30,6 +30,8 @@ struct LinearSolveSummary {
   int iterations = 0;  // pcg only
   double residual = 0; // relative, |f - K u| / |f|
   double seconds = 0;
+  double seconds_analyze = 0, seconds_factor = 0;  // direct: ordering + symbolic, numeric
+  double factor_nonzeros = 0;                      // direct: entries of L
 };
 
 // Throws Error("solve", ...) when K is not positive definite or CG does not converge.

@@ -14,5 +14,7 @@ namespace feaprep {
 double parse_amount(const std::string& option, const std::string& text, bool* relative);
 
 std::function<int()> add_simplify_command(CLI::App& app);
+std::function<int()> add_mesh_command(CLI::App& app);
+std::function<int()> add_solve_command(CLI::App& app);
 
 }  // namespace feaprep

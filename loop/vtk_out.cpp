@@ -11,7 +11,10 @@
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkStringArray.h>
+#include <vtkUnstructuredGrid.h>
 #include <vtkXMLPolyDataWriter.h>
+#include <vtkXMLUnstructuredGridWriter.h>
+#include <vtkCellType.h>
 
 #include "common/atomic_file.h"
 #include "common/error.h"
@@ -65,6 +68,112 @@ void write_surface_vtp(const Surface& s, const std::vector<double>& radii, const
     w->SetDataModeToAppended();
     w->EncodeAppendedDataOff();
     if (w->Write() != 1) throw Error("write", path, "", -1, "VTK could not write the file");
+  });
+}
+
+namespace {
+
+vtkNew<vtkDoubleArray> array(const char* name, int components, long tuples) {
+  vtkNew<vtkDoubleArray> a;
+  a->SetName(name);
+  a->SetNumberOfComponents(components);
+  a->SetNumberOfTuples(tuples);
+  return a;
+}
+
+void name_tensor(vtkDoubleArray* a) {
+  const char* c[6] = {"XX", "YY", "ZZ", "XY", "YZ", "XZ"};
+  for (int k = 0; k < 6; ++k) a->SetComponentName(k, c[k]);
+}
+
+void name_principal(vtkDoubleArray* a) {
+  const char* c[3] = {"1st", "2nd", "3rd"};
+  for (int k = 0; k < 3; ++k) a->SetComponentName(k, c[k]);
+}
+
+}  // namespace
+
+void write_volume_vtu(const fea::TetMesh& m, const fea::Solution* sol, const std::string& units,
+                      const std::string& path) {
+  const long nn = m.num_nodes(), ne = m.num_tets();
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(nn);
+  for (long i = 0; i < nn; ++i) points->SetPoint(i, m.nodes[i][0], m.nodes[i][1], m.nodes[i][2]);
+  vtkNew<vtkUnstructuredGrid> grid;
+  grid->SetPoints(points);
+  grid->Allocate(ne);
+  const int npe = m.nodes_per_tet();
+  const int type = m.order == 2 ? VTK_QUADRATIC_TETRA : VTK_TETRA;
+  for (long e = 0; e < ne; ++e) {
+    vtkIdType ids[10];
+    for (int a = 0; a < npe; ++a) ids[a] = m.tet(e)[a];
+    grid->InsertNextCell(type, npe, ids);
+  }
+  vtkNew<vtkIntArray> region;
+  region->SetName("region");
+  region->SetNumberOfTuples(nn);
+  region->FillValue(0);
+  for (long f = 0; f < m.num_faces(); ++f)
+    for (int a = 0; a < m.nodes_per_face(); ++a) {
+      const int node = m.face(f)[a], r = m.face_region[f];
+      const int old = region->GetValue(node);
+      if (r > 0 && (old == 0 || r < old)) region->SetValue(node, r);
+    }
+  grid->GetPointData()->AddArray(region);
+  if (sol) {
+    auto u = array("displacement", 3, nn);
+    auto s = array("stress", 6, nn);
+    auto vm = array("von_mises", 1, nn);
+    auto p = array("principal_stress", 3, nn);
+    name_tensor(s);
+    name_principal(p);
+    for (long i = 0; i < nn; ++i) {
+      for (int k = 0; k < 3; ++k) u->SetComponent(i, k, sol->u[3 * i + k]);
+      for (int k = 0; k < 6; ++k) s->SetComponent(i, k, sol->node_stress[i][k]);
+      vm->SetValue(i, sol->node_von_mises[i]);
+      for (int k = 0; k < 3; ++k) p->SetComponent(i, k, sol->node_principal[i][k]);
+    }
+    grid->GetPointData()->AddArray(u);
+    grid->GetPointData()->SetVectors(u);
+    grid->GetPointData()->AddArray(s);
+    grid->GetPointData()->AddArray(vm);
+    grid->GetPointData()->AddArray(p);
+    auto cs = array("stress", 6, ne);
+    auto ce = array("strain", 6, ne);
+    auto cvm = array("von_mises", 1, ne);
+    auto cp = array("principal_stress", 3, ne);
+    auto w = array("strain_energy_density", 1, ne);
+    name_tensor(cs);
+    name_tensor(ce);
+    name_principal(cp);
+    for (long e = 0; e < ne; ++e) {
+      for (int k = 0; k < 6; ++k) {
+        cs->SetComponent(e, k, sol->element_stress[e][k]);
+        ce->SetComponent(e, k, sol->element_strain[e][k]);
+      }
+      cvm->SetValue(e, sol->element_von_mises[e]);
+      for (int k = 0; k < 3; ++k) cp->SetComponent(e, k, sol->element_principal[e][k]);
+      w->SetValue(e, sol->element_energy_density[e]);
+    }
+    for (auto* a : {cs.Get(), ce.Get(), cvm.Get(), cp.Get(), w.Get()}) grid->GetCellData()->AddArray(a);
+  }
+  vtkNew<vtkStringArray> names;
+  names->SetName("region_names");
+  for (const auto& n : m.region_names) names->InsertNextValue(n.empty() ? "(untagged)" : n);
+  grid->GetFieldData()->AddArray(names);
+  vtkNew<vtkStringArray> unit;
+  unit->SetName("units");
+  unit->InsertNextValue(units);
+  grid->GetFieldData()->AddArray(unit);
+
+  write_atomically(path, [&](const std::string& tmp) {
+    vtkNew<vtkXMLUnstructuredGridWriter> wr;
+    wr->SetFileName(tmp.c_str());
+    wr->SetInputData(grid);
+    wr->SetDataModeToAppended();
+    wr->EncodeAppendedDataOff();
+    if (wr->Write() != 1) throw Error("write", path, "", -1, "VTK could not write the file");
   });
 }
 

@@ -1,0 +1,36 @@
+// study.h: the study file (TOML): what to analyse and how. Every key is documented in
+// docs/study-file.md; unknown keys, wrong types and values out of range are errors that name
+// the file and the line.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "fea/mesher.h"
+#include "fea/model.h"
+#include "fea/solve.h"
+#include "simplify/regions.h"
+
+namespace feaprep {
+
+struct Study {
+  std::string path;                 // the study file
+  std::string surface;              // [model] surface, resolved against the study's folder
+  std::string output;               // [output] file (.vtu), resolved likewise; may be empty
+  std::string length_unit = "mm", force_unit = "N";  // [units]; stress = force / length^2
+  std::vector<RegionSelector> regions;  // [[region]]
+  fea::Model model;                 // [material], [[fixed]], [[load]], [gravity]
+  fea::MeshOptions mesh;            // [mesh]
+  double mesh_size = 0;             // [mesh] size: target edge length (0: none)
+  fea::SolveOptions solver;         // [solver]
+};
+
+// Throws Error("study", path, "line", N, reason).
+Study read_study(const std::string& path);
+
+// Largest tet volume for a target edge length h: the volume of a regular tet of edge h,
+// h^3 / (6 sqrt 2).
+double max_volume_for_size(double h);
+
+}  // namespace feaprep
