@@ -21,7 +21,7 @@ namespace feaprep {
 namespace {
 
 struct SolveArgs {
-  std::string study, out, inp, method;
+  std::string study, out, inp, method, surface;
   int threads = -1;
   bool json = false, quiet = false, verbose = false;
 };
@@ -53,6 +53,7 @@ nlohmann::json to_json(const Study& st, const std::string& out, const fea::MeshS
 
 int run(const SolveArgs& a) {
   Study st = read_study(a.study);
+  if (!a.surface.empty()) st.surface = a.surface;
   std::string out = a.out.empty() ? st.output : a.out;
   if (out.empty()) out = (std::filesystem::path(a.study).replace_extension(".vtu")).string();
   if (std::filesystem::path(out).extension() != ".vtu")
@@ -114,6 +115,7 @@ std::function<int()> add_solve_command(CLI::App& app) {
       "Example: feaprep solve examples/bracket/bracket.toml");
   c->add_option("STUDY", a->study, "study file (.toml)")->required();
   c->add_option("-o,--output", a->out, "result file (.vtu); default: [output] file, or STUDY.vtu");
+  c->add_option("--surface", a->surface, "use this surface instead of the study's [model] surface");
   c->add_option("--write-inp", a->inp, "also write the model as a CalculiX input deck (.inp)");
   c->add_option("--method", a->method, "linear solver: auto, direct (CHOLMOD) or iterative (PCG)");
   c->add_option("--threads", a->threads, "threads for assembly and recovery (0: all; default: the study's)");

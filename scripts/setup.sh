@@ -17,6 +17,12 @@ packages=(
   python3                # small helper scripts of the test suite
   clang                  # checks that kernels/collapse_math.h is valid OpenCL C
   tetgen                 # the tests check that TetGen accepts every simplified surface
+  libtet1.5-dev          # TetGen library: volume meshing
+  libeigen3-dev          # dense and sparse linear algebra
+  libsuitesparse-dev     # CHOLMOD, the direct sparse solver
+  libopenblas0-pthread   # a multi-threaded BLAS for CHOLMOD (Debian's reference BLAS is ~10x slower)
+  libtomlplusplus-dev    # the study file (TOML)
+  calculix-ccx           # CalculiX: the independent solver the tests compare against
 )
 missing=()
 for p in "${packages[@]}"; do
