@@ -88,3 +88,12 @@ target_include_directories(ccx_crosscheck_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(ccx_crosscheck_test PRIVATE feaprep_fea GTest::gtest_main)
 target_compile_definitions(ccx_crosscheck_test PRIVATE FEAPREP_CCX="${FEAPREP_CCX_EXE}")
 gtest_discover_tests(ccx_crosscheck_test PROPERTIES LABELS property TIMEOUT 300)
+
+# feaprep mesh / feaprep solve as a user runs them.
+add_executable(cli_solve_tests loop/cli_solve_test.cpp)
+target_include_directories(cli_solve_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(cli_solve_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json
+                      VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
+target_compile_definitions(cli_solve_tests PRIVATE FEAPREP_EXE="$<TARGET_FILE:feaprep>")
+add_dependencies(cli_solve_tests feaprep)
+gtest_discover_tests(cli_solve_tests PROPERTIES LABELS regression TIMEOUT 300)
