@@ -12,6 +12,7 @@ add_library(feaprep_fea
   boundary.cpp
   rigid_modes.cpp
   linear_solve.cpp
+  two_level_pcg.cpp
   solve.cpp
   ccx_deck.cpp)
 target_include_directories(feaprep_fea PRIVATE ${TETGEN_INCLUDE_DIR} ${CHOLMOD_INCLUDE_DIR})

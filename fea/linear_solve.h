@@ -1,8 +1,9 @@
 // linear_solve.h: K u = f for a symmetric positive definite K.
 //   direct:    CHOLMOD's supernodal Cholesky (Eigen::CholmodSupernodalLLT), with CHOLMOD's own
 //              fill-reducing ordering; exact to rounding, memory grows faster than the DOFs.
-//   iterative: conjugate gradients preconditioned with an incomplete Cholesky factor
-//              (Eigen::IncompleteCholesky, AMD ordering); little memory, stops at cg_tolerance.
+//   iterative: conjugate gradients; for P2 meshes preconditioned by a two-level cycle with a
+//              P1 coarse problem (two_level_pcg.h), for P1 meshes by an incomplete Cholesky
+//              factor (Eigen::IncompleteCholesky, AMD ordering). Stops at cg_tolerance.
 // auto picks direct up to direct_max_dofs and iterative above.
 #pragma once
 
@@ -17,9 +18,11 @@ namespace feaprep::fea {
 struct LinearSolverOptions {
   enum class Method { Auto, Direct, Iterative };
   Method method = Method::Auto;
-  // Auto: the direct solver up to this many DOFs. A P2 tet mesh of 1.5M DOFs factors in a few
-  // GB (docs/solve.md, "Choosing the solver"); above that, memory rather than time runs out.
-  long direct_max_dofs = 1'500'000;
+  // Auto: the direct solver up to this many DOFs, PCG above. On the P2 cantilever here the
+  // two-level PCG (two_level_pcg.h) was already faster at 100k DOFs (2.1 s against 2.8 s) with a
+  // quarter of the memory, and CHOLMOD's factor grows to ~2.5 GB at 300k DOFs
+  // (docs/performance.md, "Solver").
+  long direct_max_dofs = 100'000;
   double cg_tolerance = 1e-10;  // relative residual |f - K u| / |f|
   int cg_max_iterations = 0;    // 0: 20000
 };

@@ -11,6 +11,7 @@
 #include "common/parallel_for.h"
 #include "fea/elements.h"
 #include "fea/rigid_modes.h"
+#include "fea/two_level_pcg.h"
 
 namespace feaprep::fea {
 
@@ -206,7 +207,16 @@ Solution solve_system(const TetMesh& m, const Material& material, const Dirichle
   s.t_assemble = seconds_since(t);
 
   t = std::chrono::steady_clock::now();
-  sol.u = solve_linear(K, f, o.linear, &s.linear);
+  const long n = K.rows();
+  const bool direct = o.linear.method == LinearSolverOptions::Method::Direct ||
+                      (o.linear.method == LinearSolverOptions::Method::Auto && n <= o.linear.direct_max_dofs);
+  if (!direct && m.order == 2) {
+    sol.u = solve_two_level_pcg(m, material, d, K, f, o.linear, threads, &s.linear);
+  } else {
+    LinearSolverOptions lo = o.linear;
+    lo.method = direct ? LinearSolverOptions::Method::Direct : LinearSolverOptions::Method::Iterative;
+    sol.u = solve_linear(K, f, lo, &s.linear);
+  }
   for (size_t j = 0; j < d.dofs.size(); ++j) sol.u[d.dofs[j]] = d.values[j];
   s.t_solve = seconds_since(t);
   K = SparseMatrix();

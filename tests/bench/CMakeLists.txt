@@ -33,3 +33,8 @@ target_link_libraries(bench_simplify PRIVATE
   VTK::FiltersCore VTK::CommonDataModel VTK::CommonCore
   CGAL::CGAL
   OpenMP::OpenMP_CXX)
+
+# bench_solve: our P2 solve against CalculiX on the same mesh (run_solve_bench.py drives it).
+add_executable(bench_solve bench_solve.cpp)
+target_include_directories(bench_solve PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../..)
+target_link_libraries(bench_solve PRIVATE feaprep_fea nlohmann_json::nlohmann_json)
