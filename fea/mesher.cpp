@@ -174,8 +174,8 @@ void fill_background(const SizeField& sf, tetgenio* bg) {
     for (int k = 0; k < 4; ++k) bg->tetrahedronlist[4 * t + k] = sf.tets[t][k];
 }
 
-// After a code-3 failure: TetGen's -d mode lists the faces that intersect; map the first two
-// back to the input's face numbers.
+// After a code-3 failure: TetGen's -d mode lists the faces that take part in intersections;
+// map them back to the input's face numbers.
 std::string intersecting_faces(const TriSurface& s) {
   tetgenio in, out;
   fill_input(s, &in);
@@ -189,15 +189,20 @@ std::string intersecting_faces(const TriSurface& s) {
   std::unordered_map<Key, int, KeyHash> index;
   for (size_t f = 0; f < s.faces.size(); ++f)
     index.emplace(sorted(s.faces[f][0], s.faces[f][1], s.faces[f][2]), static_cast<int>(f));
+  // -d lists every face that takes part in an intersection, not the pairs
   std::vector<int> found;
-  for (int f = 0; f < out.numberoftrifaces && found.size() < 2; ++f) {
+  for (int f = 0; f < out.numberoftrifaces; ++f) {
     const int* t = out.trifacelist + 3 * f;
     auto it = index.find(sorted(t[0], t[1], t[2]));
     if (it != index.end()) found.push_back(it->second);
   }
-  if (found.size() < 2) return "";
+  if (found.empty()) return "";
   std::sort(found.begin(), found.end());
-  return "faces " + std::to_string(found[0]) + " and " + std::to_string(found[1]) + " intersect";
+  found.erase(std::unique(found.begin(), found.end()), found.end());
+  std::string list;
+  for (size_t k = 0; k < std::min<size_t>(found.size(), 8); ++k) list += (k ? ", " : "") + std::to_string(found[k]);
+  if (found.size() > 8) list += ", ...";
+  return std::to_string(found.size()) + " faces cross other faces: " + list;
 }
 
 // TetGen's -o2 mid-side order (23, 03, 01, 12, 13, 02) -> VTK's (01, 12, 20, 03, 13, 23).

@@ -63,23 +63,26 @@ struct TwoLevel {
       }
     });
   }
-  // x += Jacobi sweeps on K e = r - K x
-  void smooth(const Eigen::VectorXd& r, Eigen::VectorXd* x, Eigen::VectorXd* tmp) const {
+  // x += Jacobi sweeps on K e = r - K x (from_zero: x is 0, so the first sweep needs no product)
+  void smooth(const Eigen::VectorXd& r, Eigen::VectorXd* x, Eigen::VectorXd* tmp, bool from_zero) const {
     for (int s = 0; s < sweeps; ++s) {
+      if (s == 0 && from_zero) {
+        *x = omega * inv_diag.cwiseProduct(r);
+        continue;
+      }
       symmetric_multiply(K, *x, tmp, threads);
       *x += omega * inv_diag.cwiseProduct(r - *tmp);
     }
   }
   // z = M^-1 r
   void apply(const Eigen::VectorXd& r, Eigen::VectorXd* z, Eigen::VectorXd* tmp) {
-    z->setZero(r.size());
-    smooth(r, z, tmp);
+    smooth(r, z, tmp, true);
     symmetric_multiply(K, *z, tmp, threads);
     Eigen::VectorXd rc;
     restrict_to(r - *tmp, &rc);
     const Eigen::VectorXd xc = coarse.solve(rc);
     prolong_add(xc, z);
-    smooth(r, z, tmp);
+    smooth(r, z, tmp, false);
   }
 };
 

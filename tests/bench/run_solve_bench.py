@@ -6,8 +6,8 @@ For each size: `bench_solve prepare` meshes the 10x1x1 cantilever and writes the
 once on the deck (OMP_NUM_THREADS=2, SPOOLES, the Debian build) with a time limit; the nodal
 displacements are compared. Prints a Markdown table and writes it to OUT/solve_bench.md.
 
-usage: run_solve_bench.py BUILD_DIR OUT_DIR [--sizes 0.001,0.00033,0.00009] [--repeats 3]
-                          [--ccx-limit 600] [--no-ccx-above DOFS]
+usage: run_solve_bench.py BUILD_DIR OUT_DIR [--sizes 0.001,0.00033,0.000085] [--repeats 3]
+                          [--ccx-limit 900] [--no-ccx-above DOFS]
 """
 import argparse, json, os, statistics, struct, subprocess, sys, time
 
@@ -59,10 +59,10 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("build")
     ap.add_argument("out")
-    ap.add_argument("--sizes", default="0.001,0.00033,0.00009")
+    ap.add_argument("--sizes", default="0.001,0.00033,0.000085")
     ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--ccx-limit", type=float, default=600)
-    ap.add_argument("--no-ccx-above", type=int, default=600000)
+    ap.add_argument("--ccx-limit", type=float, default=900)
+    ap.add_argument("--no-ccx-above", type=int, default=10**9)
     a = ap.parse_args()
     bench = os.path.abspath(os.path.join(a.build, "tests", "bench", "bench_solve"))
     os.makedirs(a.out, exist_ok=True)

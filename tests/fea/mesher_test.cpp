@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <set>
+#include <sstream>
 
 #include "common/error.h"
 #include "fea/elements.h"
@@ -117,7 +118,17 @@ TEST(Mesher, SelfIntersectionNamesTheFaces) {
   } catch (const Error& e) {
     const std::string w = e.what();
     EXPECT_NE(w.find("intersects itself"), std::string::npos) << w;
-    EXPECT_NE(w.find("faces "), std::string::npos) << w;
+    EXPECT_NE(w.find("faces cross other faces: "), std::string::npos) << w;
+    // the faces named belong to both boxes (0..11 and 12..23)
+    const size_t from = w.find(": ", w.find("cross")) + 2;
+    std::istringstream list(w.substr(from, w.find(" (TetGen") - from));
+    bool first_box = false, second_box = false;
+    for (std::string item; std::getline(list, item, ',');) {
+      if (item.find("...") != std::string::npos) continue;
+      const int f = std::stoi(item);
+      (f < 12 ? first_box : second_box) = true;
+    }
+    EXPECT_TRUE(first_box && second_box) << w;
   }
 }
 

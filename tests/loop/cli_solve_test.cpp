@@ -126,6 +126,8 @@ struct BadStudy {
   const char* message;    // expected in stderr
 };
 
+void PrintTo(const BadStudy& b, std::ostream* os) { *os << b.name; }
+
 class CliSolveBad : public ::testing::TestWithParam<BadStudy> {};
 
 TEST_P(CliSolveBad, ClearErrorAndNoOutput) {
