@@ -14,6 +14,7 @@ add_library(feaprep_fea
   linear_solve.cpp
   two_level_pcg.cpp
   solve.cpp
+  estimate.cpp
   ccx_deck.cpp)
 target_include_directories(feaprep_fea PRIVATE ${TETGEN_INCLUDE_DIR} ${CHOLMOD_INCLUDE_DIR})
 target_compile_definitions(feaprep_fea PRIVATE TETLIBRARY)

@@ -151,6 +151,17 @@ void recover(const TetMesh& m, const Material& mat, const Eigen::VectorXd& u, in
 
 }  // namespace
 
+Tensor6 stress_at(const TetMesh& m, const Material& mat, const Eigen::VectorXd& u, long e,
+                  const std::array<double, 4>& L) {
+  const int* c = m.tet(e);
+  Eigen::Matrix<double, 4, 3> X, G;
+  for (int i = 0; i < 4; ++i)
+    for (int k = 0; k < 3; ++k) X(i, k) = m.nodes[c[i]][k];
+  tet_gradients(X, &G);
+  const Tensor6 eps = m.order == 2 ? strain_at<10>(m, e, G, u, L) : strain_at<4>(m, e, G, u, L);
+  return stress_of(mat.elasticity(), eps);
+}
+
 Solution solve(const TetMesh& m, const Model& model, const SolveOptions& o, SolveSummary* summary) {
   const auto t0 = std::chrono::steady_clock::now();
   std::string why;

@@ -65,6 +65,10 @@ Solution solve(const TetMesh& mesh, const Model& model, const SolveOptions& opti
 Solution solve_system(const TetMesh& mesh, const Material& material, const Dirichlet& d, const Eigen::VectorXd& f,
                       int n_owners, const SolveOptions& options, SolveSummary* summary);
 
+// The stress of element e at barycentric point L (the FE stress: constant for P1, linear for P2).
+Tensor6 stress_at(const TetMesh& mesh, const Material& material, const Eigen::VectorXd& u, long e,
+                  const std::array<double, 4>& L);
+
 // von Mises stress and principal stresses (descending) of a Voigt stress.
 double von_mises(const Tensor6& s);
 std::array<double, 3> principal(const Tensor6& s);

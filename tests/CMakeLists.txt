@@ -72,7 +72,7 @@ add_dependencies(cli_tests feaprep feaprep_check)
 gtest_discover_tests(cli_tests PROPERTIES LABELS regression TIMEOUT 300)
 
 # fea/: TetGen meshing and the linear-elastic solver.
-add_executable(fea_tests fea/mesher_test.cpp fea/solver_test.cpp)
+add_executable(fea_tests fea/mesher_test.cpp fea/solver_test.cpp fea/estimator_test.cpp)
 target_include_directories(fea_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(fea_tests PRIVATE feaprep_fea GTest::gtest_main)
 gtest_discover_tests(fea_tests PROPERTIES LABELS unit TIMEOUT 300)
