@@ -18,7 +18,7 @@ namespace feaprep {
 namespace {
 
 struct MeshArgs {
-  std::string in, out;
+  std::string in, out, size_from;
   std::vector<std::string> regions;
   double size = 0, max_volume = 0, radius_edge = 2.0, min_dihedral = 0;
   int order = 1;
@@ -45,6 +45,7 @@ int run(const MeshArgs& a) {
   if (a.size < 0) throw Error("mesh", "", "", -1, "invalid option: --size must be >= 0");
   if (a.size > 0 && o.max_volume == 0) o.max_volume = max_volume_for_size(a.size);
   o.verbose = a.verbose;
+  if (!a.size_from.empty()) o.size = read_size_field(a.size_from);
   std::string why;
   if (!o.is_valid(&why)) throw Error("mesh", "", "", -1, "invalid option: " + why);
   std::vector<RegionSelector> selectors;
@@ -53,7 +54,7 @@ int run(const MeshArgs& a) {
   const fea::TriSurface s = read_part_surface(a.in, selectors);
   fea::MeshSummary sum;
   const fea::TetMesh m = fea::mesh_surface(s, o, &sum);
-  write_volume_vtu(m, nullptr, "", a.out);
+  write_volume_vtu(m, nullptr, nullptr, "", a.out);
 
   const std::vector<long> per_region = fea::boundary_faces_per_region(m);
   if (a.json) {
@@ -98,6 +99,8 @@ std::function<int()> add_mesh_command(CLI::App& app) {
   c->add_option("SURFACE", a->in, "closed input surface (.obj, .off, .stl, .ply)")->required();
   c->add_option("OUT", a->out, "output volume mesh (.vtu)")->required();
   c->add_option("--size", a->size, "target edge length (sets the largest tet volume to that of a regular tet)");
+  c->add_option("--size-from", a->size_from,
+                "follow the size field (point array target_size) of an earlier `feaprep solve --estimate` result");
   c->add_option("--max-volume", a->max_volume, "largest tet volume (TetGen -a; 0: no limit)")->capture_default_str();
   c->add_option("--order", a->order, "1: 4-node tets, 2: 10-node tets")->check(CLI::IsMember({1, 2}))->capture_default_str();
   c->add_option("--radius-edge", a->radius_edge, "quality bound on the radius-edge ratio (TetGen -q)")->capture_default_str();

@@ -22,15 +22,32 @@ namespace {
 
 struct SolveArgs {
   std::string study, out, inp, method, surface;
+  std::string target_error;
   int threads = -1;
-  bool json = false, quiet = false, verbose = false;
+  bool estimate = false, json = false, quiet = false, verbose = false;
 };
 
+// Effectivity index when the exact strain energy U is known: for load-driven problems Galerkin
+// orthogonality gives ||u - u_h||^2 = 2 U - 2 U_h.
+double effectivity(const Study& st, const fea::SolveSummary& s, const fea::EstimateSummary& es) {
+  const double true2 = 2 * st.exact_strain_energy - 2 * s.strain_energy;
+  return st.exact_strain_energy > 0 && true2 > 0 ? es.error_norm / std::sqrt(true2) : 0;
+}
+
 nlohmann::json to_json(const Study& st, const std::string& out, const fea::MeshSummary& ms,
-                       const fea::SolveSummary& s, const fea::Solution& sol) {
+                       const fea::SolveSummary& s, const fea::Solution& sol, const fea::EstimateSummary* es) {
   nlohmann::json reactions = nlohmann::json::array();
   for (const auto& r : sol.reactions) reactions.push_back({{"region", r.region}, {"force", r.force}});
+  nlohmann::json estimate = nullptr;
+  if (es) {
+    estimate = {{"eta", es->eta}, {"error_norm", es->error_norm}, {"energy_norm", es->energy_norm},
+                {"target_error", st.estimator.target_error},
+                {"size", {{"min", es->size_min}, {"median", es->size_median}, {"max", es->size_max}}},
+                {"predicted_elements", es->predicted_elements}, {"seconds", es->seconds}};
+    if (const double theta = effectivity(st, s, *es); theta > 0) estimate["effectivity"] = theta;
+  }
   return {{"study", st.path},
+          {"estimate", estimate},
           {"surface", st.surface},
           {"output", out},
           {"units", {{"length", st.length_unit}, {"force", st.force_unit}}},
@@ -65,6 +82,14 @@ int run(const SolveArgs& a) {
   if (!a.method.empty() && !fea::parse_method(a.method, &st.solver.linear.method))
     throw Error("solve", "", "", -1, "invalid option: --method must be auto, direct or iterative");
   st.mesh.verbose = a.verbose;
+  if (a.estimate) st.estimate = true;
+  if (!a.target_error.empty()) {
+    bool rel = false;
+    st.estimator.target_error = parse_amount("--target-error", a.target_error, &rel);
+    st.estimate = true;
+    std::string why;
+    if (!st.estimator.is_valid(&why)) throw Error("solve", "", "", -1, "invalid option: --target-error: " + why);
+  }
 
   const fea::TriSurface surface = read_part_surface(st.surface, st.regions);
   fea::MeshSummary ms;
@@ -74,10 +99,13 @@ int run(const SolveArgs& a) {
   const fea::Solution sol = fea::solve(mesh, st.model, st.solver, &s);
   const std::string units = "length " + st.length_unit + ", force " + st.force_unit + ", stress " + st.force_unit +
                             "/" + st.length_unit + "^2";
-  write_volume_vtu(mesh, &sol, units, out);
+  fea::Estimate est;
+  fea::EstimateSummary es;
+  if (st.estimate) est = fea::estimate_error(mesh, st.model.material, sol, st.estimator, &es);
+  write_volume_vtu(mesh, &sol, st.estimate ? &est : nullptr, units, out);
 
   if (a.json) {
-    std::cout << to_json(st, out, ms, s, sol).dump() << "\n";
+    std::cout << to_json(st, out, ms, s, sol, st.estimate ? &es : nullptr).dump() << "\n";
   } else if (!a.quiet) {
     const char* L = st.length_unit.c_str();
     const char* F = st.force_unit.c_str();
@@ -96,6 +124,13 @@ int run(const SolveArgs& a) {
     for (const auto& r : sol.reactions)
       std::printf("reaction  %s: (%.6g, %.6g, %.6g) %s\n", r.region.c_str(), r.force[0], r.force[1], r.force[2], F);
     std::printf("balance   %.1e (|loads + reactions| / |loads|)\n", s.balance);
+    if (st.estimate) {
+      std::printf("error     eta %.4g (target %.4g), ||e|| %.6g, ||u|| %.6g", es.eta, st.estimator.target_error,
+                  es.error_norm, es.energy_norm);
+      if (const double theta = effectivity(st, s, es); theta > 0) std::printf(", effectivity %.3f", theta);
+      std::printf("\nsizes     target size %.4g to %.4g %s (median %.4g), about %.0f elements predicted\n", es.size_min,
+                  es.size_max, L, es.size_median, es.predicted_elements);
+    }
     std::printf("time      mesh %.2f s, assemble %.2f s, solve %.2f s, recover %.2f s\n", ms.seconds, s.t_assemble,
                 s.t_solve, s.t_recover);
     std::printf("output    %s\n", out.c_str());
@@ -119,6 +154,10 @@ std::function<int()> add_solve_command(CLI::App& app) {
   c->add_option("--write-inp", a->inp, "also write the model as a CalculiX input deck (.inp)");
   c->add_option("--method", a->method, "linear solver: auto, direct (CHOLMOD) or iterative (PCG)");
   c->add_option("--threads", a->threads, "threads for assembly and recovery (0: all; default: the study's)");
+  c->add_flag("--estimate", a->estimate,
+              "estimate the error (Zienkiewicz-Zhu) and write the size map (target_size) for the next mesh");
+  c->add_option("--target-error", a->target_error,
+                "relative energy-norm error the size map aims at, e.g. 5% or 0.05 (implies --estimate)");
   c->add_flag("--json", a->json, "print the summary as one JSON object on stdout");
   c->add_flag("--quiet", a->quiet, "print nothing on success");
   c->add_flag("--verbose", a->verbose, "let TetGen report its progress (on stderr)");

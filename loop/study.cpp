@@ -169,7 +169,7 @@ Study read_study(const std::string& path) {
   } catch (const toml::parse_error& e) {
     throw Error("study", path, "line", static_cast<long long>(e.source().begin.line), std::string(e.description()));
   }
-  Section top(root, "the study", path, {"model", "units", "material", "region", "fixed", "load", "gravity", "mesh", "solver", "output"});
+  Section top(root, "the study", path, {"model", "units", "material", "region", "fixed", "load", "gravity", "mesh", "solver", "estimate", "output"});
 
   const toml::table* model = sub_table(root, "model", path);
   if (!model) throw Error("study", path, "", -1, "missing [model] (with surface = \"part.stl\")");
@@ -270,6 +270,22 @@ Study read_study(const std::string& path) {
     if (st.solver.threads < 0) s.fail_here("[solver] threads must be >= 0");
     if (!(st.solver.linear.cg_tolerance > 0 && st.solver.linear.cg_tolerance < 1))
       s.fail_here("[solver] cg_tolerance must be in (0, 1)");
+  }
+  if (const toml::table* t = sub_table(root, "estimate", path)) {
+    Section s(*t, "[estimate]", path, {"target_error", "recovery", "h_min", "h_max", "grading", "exact_strain_energy"});
+    st.estimate = true;
+    st.estimator.target_error = s.number("target_error", st.estimator.target_error);
+    const std::string rec = s.string("recovery", "spr");
+    if (rec == "spr") st.estimator.recovery = fea::EstimateOptions::Recovery::SPR;
+    else if (rec == "average") st.estimator.recovery = fea::EstimateOptions::Recovery::Average;
+    else s.fail(s.node("recovery"), "[estimate] recovery must be \"spr\" or \"average\"");
+    st.estimator.h_min = s.number("h_min", 0);
+    st.estimator.h_max = s.number("h_max", 0);
+    st.estimator.grading = s.number("grading", st.estimator.grading);
+    st.exact_strain_energy = s.number("exact_strain_energy", 0);
+    std::string why;
+    if (!st.estimator.is_valid(&why)) s.fail_here("[estimate]: " + why);
+    if (!(st.exact_strain_energy >= 0)) s.fail_here("[estimate] exact_strain_energy must be >= 0");
   }
   if (const toml::table* o = sub_table(root, "output", path)) {
     Section s(*o, "[output]", path, {"file"});

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "fea/estimate.h"
 #include "fea/mesher.h"
 #include "fea/model.h"
 #include "fea/solve.h"
@@ -24,6 +25,9 @@ struct Study {
   fea::MeshOptions mesh;            // [mesh]
   double mesh_size = 0;             // [mesh] size: target edge length (0: none)
   fea::SolveOptions solver;         // [solver]
+  bool estimate = false;            // [estimate] present: run the error estimator
+  fea::EstimateOptions estimator;   // [estimate]
+  double exact_strain_energy = 0;   // [estimate] exact_strain_energy (0: unknown)
 };
 
 // Throws Error("study", path, "line", N, reason).

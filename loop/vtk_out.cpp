@@ -13,7 +13,11 @@
 #include <vtkStringArray.h>
 #include <vtkUnstructuredGrid.h>
 #include <vtkXMLPolyDataWriter.h>
+#include <vtkXMLUnstructuredGridReader.h>
 #include <vtkXMLUnstructuredGridWriter.h>
+#include <vtkIdList.h>
+#include <filesystem>
+#include <cmath>
 #include <vtkCellType.h>
 
 #include "common/atomic_file.h"
@@ -93,8 +97,8 @@ void name_principal(vtkDoubleArray* a) {
 
 }  // namespace
 
-void write_volume_vtu(const fea::TetMesh& m, const fea::Solution* sol, const std::string& units,
-                      const std::string& path) {
+void write_volume_vtu(const fea::TetMesh& m, const fea::Solution* sol, const fea::Estimate* est,
+                      const std::string& units, const std::string& path) {
   const long nn = m.num_nodes(), ne = m.num_tets();
   vtkNew<vtkPoints> points;
   points->SetDataTypeToDouble();
@@ -158,6 +162,25 @@ void write_volume_vtu(const fea::TetMesh& m, const fea::Solution* sol, const std
     }
     for (auto* a : {cs.Get(), ce.Get(), cvm.Get(), cp.Get(), w.Get()}) grid->GetCellData()->AddArray(a);
   }
+  if (est) {
+    auto rs = array("recovered_stress", 6, nn);
+    auto ts = array("target_size", 1, nn);
+    name_tensor(rs);
+    for (long i = 0; i < nn; ++i) {
+      for (int k = 0; k < 6; ++k) rs->SetComponent(i, k, est->recovered_stress[i][k]);
+      ts->SetValue(i, est->target_size[i]);
+    }
+    grid->GetPointData()->AddArray(rs);
+    grid->GetPointData()->AddArray(ts);
+    auto ee = array("element_error", 1, ne);
+    auto ed = array("error_density", 1, ne);
+    for (long e = 0; e < ne; ++e) {
+      ee->SetValue(e, est->element_error[e]);
+      ed->SetValue(e, est->error_density[e]);
+    }
+    grid->GetCellData()->AddArray(ee);
+    grid->GetCellData()->AddArray(ed);
+  }
   vtkNew<vtkStringArray> names;
   names->SetName("region_names");
   for (const auto& n : m.region_names) names->InsertNextValue(n.empty() ? "(untagged)" : n);
@@ -175,6 +198,44 @@ void write_volume_vtu(const fea::TetMesh& m, const fea::Solution* sol, const std
     wr->EncodeAppendedDataOff();
     if (wr->Write() != 1) throw Error("write", path, "", -1, "VTK could not write the file");
   });
+}
+
+fea::SizeField read_size_field(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw Error("mesh", path, "", -1, "no such file");
+  vtkNew<vtkXMLUnstructuredGridReader> r;
+  r->SetFileName(path.c_str());
+  r->Update();
+  vtkUnstructuredGrid* g = r->GetOutput();
+  if (!g || g->GetNumberOfCells() == 0) throw Error("mesh", path, "", -1, "not a .vtu volume mesh VTK can read");
+  vtkDataArray* size = g->GetPointData()->GetArray("target_size");
+  if (!size)
+    throw Error("mesh", path, "", -1, "has no point array 'target_size' (write it with feaprep solve --estimate)");
+  fea::SizeField sf;
+  std::vector<int> id(g->GetNumberOfPoints(), -1);
+  vtkNew<vtkIdList> ids;
+  for (vtkIdType c = 0; c < g->GetNumberOfCells(); ++c) {
+    const int type = g->GetCellType(c);
+    if (type != VTK_TETRA && type != VTK_QUADRATIC_TETRA)
+      throw Error("mesh", path, "cell", c, "is not a tetrahedron");
+    g->GetCellPoints(c, ids);
+    std::array<int, 4> t{};
+    for (int a = 0; a < 4; ++a) {
+      const vtkIdType p = ids->GetId(a);
+      if (id[p] < 0) {
+        const double h = size->GetTuple1(p);
+        if (!(h > 0 && std::isfinite(h)))
+          throw Error("mesh", path, "point", p, "has a target_size that is not positive");
+        id[p] = static_cast<int>(sf.points.size());
+        double x[3];
+        g->GetPoint(p, x);
+        sf.points.push_back({x[0], x[1], x[2]});
+        sf.size.push_back(h);
+      }
+      t[a] = id[p];
+    }
+    sf.tets.push_back(t);
+  }
+  return sf;
 }
 
 }  // namespace feaprep

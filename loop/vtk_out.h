@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include "fea/estimate.h"
+#include "fea/mesher.h"
 #include "fea/solve.h"
 #include "fea/tet_mesh.h"
 #include "simplify/mesh.h"
@@ -24,8 +26,14 @@ namespace feaprep {
 // radii: per original vertex (indexed by original_vertex).
 void write_surface_vtp(const Surface& s, const std::vector<double>& radii, const std::string& path);
 
-// solution may be null (a mesh only). units: e.g. "length mm, force N, stress N/mm^2".
-void write_volume_vtu(const fea::TetMesh& mesh, const fea::Solution* solution, const std::string& units,
-                      const std::string& path);
+// solution and estimate may be null (a mesh only; no error estimate). units: e.g.
+// "length mm, force N, stress N/mm^2". With an estimate: point data recovered_stress (6),
+// target_size; cell data element_error (||e||_K), error_density (||e||_K^2 / V_K).
+void write_volume_vtu(const fea::TetMesh& mesh, const fea::Solution* solution, const fea::Estimate* estimate,
+                      const std::string& units, const std::string& path);
+
+// A size field from an earlier result (.vtu with the point array target_size): its corner
+// nodes and tets become TetGen's background mesh. Throws Error naming the file.
+fea::SizeField read_size_field(const std::string& path);
 
 }  // namespace feaprep

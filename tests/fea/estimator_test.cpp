@@ -143,3 +143,152 @@ TEST(Estimator, ExactForTheFieldsItCanRepresent) {
 
 }  // namespace
 }  // namespace feaprep::fea
+
+namespace feaprep::fea {
+namespace {
+
+// The L-shaped bracket: cubes (0,0,0), (1,0,0), (0,0,1); the re-entrant edge runs along y at
+// x = z = 1. Clamped on top of the vertical arm (z = 2), pulled down at the end of the
+// horizontal arm (x = 2).
+TriSurface l_bracket() {
+  TriSurface s = test::cube_union_surface({{0, 0, 0}, {1, 0, 0}, {0, 0, 1}}, 1);
+  test::tag_plane(&s, "top", 2, 2.0);
+  test::tag_plane(&s, "end", 0, 2.0);
+  return s;
+}
+
+Model l_bracket_model() {
+  Model m;
+  m.material = steel();
+  m.constraints = {{"top", {true, true, true}, {0, 0, 0}}};
+  m.loads = {{"end", Load::Kind::Force, {0, 0, -100}, 0}};
+  return m;
+}
+
+SizeField size_field_of(const TetMesh& m, const Estimate& est) {
+  SizeField sf;
+  std::vector<int> id(m.num_nodes(), -1);
+  for (long e = 0; e < m.num_tets(); ++e) {
+    std::array<int, 4> t{};
+    for (int a = 0; a < 4; ++a) {
+      const int v = m.tet(e)[a];
+      if (id[v] < 0) {
+        id[v] = static_cast<int>(sf.points.size());
+        sf.points.push_back(m.nodes[v]);
+        sf.size.push_back(est.target_size[v]);
+      }
+      t[a] = id[v];
+    }
+    sf.tets.push_back(t);
+  }
+  return sf;
+}
+
+struct Point {
+  long dofs;
+  double eta;
+};
+
+// eta of the uniform sequence, interpolated in log-log at `dofs`
+double uniform_eta_at(const std::vector<Point>& u, long dofs) {
+  for (size_t i = 1; i < u.size(); ++i)
+    if (dofs <= u[i].dofs || i + 1 == u.size()) {
+      const double t = std::log(double(dofs) / u[i - 1].dofs) / std::log(double(u[i].dofs) / u[i - 1].dofs);
+      return std::exp(std::log(u[i - 1].eta) + t * (std::log(u[i].eta) - std::log(u[i - 1].eta)));
+    }
+  return u.back().eta;
+}
+
+TEST(Estimator, AdaptedMeshesBeatUniformRefinementOnTheLBracket) {
+  const TriSurface surface = l_bracket();
+  const Model model = l_bracket_model();
+  std::vector<Point> uniform, adapted;
+  for (double a : {0.02, 0.0025, 0.0003125}) {
+    MeshOptions o;
+    o.order = 2;
+    o.max_volume = a;
+    const TetMesh m = mesh_surface(surface, o, nullptr);
+    SolveSummary s;
+    const Solution sol = solve(m, model, SolveOptions{}, &s);
+    const Estimate est = estimate_error(m, model.material, sol, EstimateOptions{}, nullptr);
+    uniform.push_back({s.dofs, est.eta});
+    std::printf("uniform  %7ld dofs  eta %.4f\n", s.dofs, est.eta);
+  }
+  // start from the coarsest uniform mesh; each step asks for half the current error
+  MeshOptions o;
+  o.order = 2;
+  o.max_volume = 0.02;
+  TetMesh m = mesh_surface(surface, o, nullptr);
+  for (int step = 0; step < 4; ++step) {
+    SolveSummary s;
+    const Solution sol = solve(m, model, SolveOptions{}, &s);
+    EstimateOptions eo;
+    EstimateSummary es;
+    Estimate est = estimate_error(m, model.material, sol, eo, &es);
+    if (step > 0) {
+      adapted.push_back({s.dofs, est.eta});
+      std::printf("adapted  %7ld dofs  eta %.4f  (uniform at these dofs: %.4f)\n", s.dofs, est.eta,
+                  uniform_eta_at(uniform, s.dofs));
+    }
+    if (step == 3) break;
+    eo.target_error = 0.5 * est.eta;
+    est = estimate_error(m, model.material, sol, eo, &es);
+    if (step == 0) {
+      // the size field is smallest along the re-entrant edge (x = z = 1)
+      long smallest = 0;
+      for (long i = 0; i < m.num_nodes(); ++i)
+        if (est.target_size[i] > 0 && est.target_size[i] < est.target_size[smallest]) smallest = i;
+      const auto& p = m.nodes[smallest];
+      EXPECT_LT(std::hypot(p[0] - 1, p[2] - 1), 0.15) << "smallest size at " << p[0] << " " << p[1] << " " << p[2];
+    }
+    MeshOptions next;
+    next.order = 2;
+    next.size = size_field_of(m, est);
+    m = mesh_surface(surface, next, nullptr);
+  }
+  ASSERT_EQ(adapted.size(), 3u);
+  for (const Point& p : adapted) EXPECT_LT(p.eta, uniform_eta_at(uniform, p.dofs)) << p.dofs << " dofs";
+}
+
+}  // namespace
+}  // namespace feaprep::fea
+
+namespace feaprep::fea {
+namespace {
+
+// TetGen follows a size field: h(x) = 0.04 + 0.2 x on the unit cube (linear, so the
+// background mesh interpolates it exactly). Edge length over h at the edge's midpoint.
+TEST(Estimator, MeshesFollowTheSizeField) {
+  const TriSurface s = test::box_surface({1, 1, 1}, {1, 1, 1});
+  const TetMesh bg = mesh_surface(s, MeshOptions{}, nullptr);
+  auto h = [](const std::array<double, 3>& x) { return 0.04 + 0.2 * x[0]; };
+  MeshOptions o;
+  for (long i = 0; i < bg.num_nodes(); ++i) o.size.points.push_back(bg.nodes[i]), o.size.size.push_back(h(bg.nodes[i]));
+  for (long e = 0; e < bg.num_tets(); ++e) o.size.tets.push_back({bg.tet(e)[0], bg.tet(e)[1], bg.tet(e)[2], bg.tet(e)[3]});
+  const TetMesh m = mesh_surface(s, o, nullptr);
+  std::vector<double> ratio;
+  std::set<std::pair<int, int>> seen;
+  for (long e = 0; e < m.num_tets(); ++e)
+    for (const auto& ed : kTetEdge) {
+      int a = m.tet(e)[ed[0]], b = m.tet(e)[ed[1]];
+      if (a > b) std::swap(a, b);
+      if (!seen.insert({a, b}).second) continue;
+      const auto& p = m.nodes[a];
+      const auto& q = m.nodes[b];
+      const std::array<double, 3> mid{0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1]), 0.5 * (p[2] + q[2])};
+      ratio.push_back(std::sqrt(std::pow(p[0] - q[0], 2) + std::pow(p[1] - q[1], 2) + std::pow(p[2] - q[2], 2)) / h(mid));
+    }
+  std::sort(ratio.begin(), ratio.end());
+  const double median = ratio[ratio.size() / 2];
+  long within = 0;
+  for (double r : ratio) within += (r >= 0.5 && r <= 2.0);
+  const double share = double(within) / ratio.size();
+  std::printf("%zu edges: length / target: median %.3f, 5%% %.3f, 95%% %.3f, %.1f%% within [1/2, 2]\n", ratio.size(),
+              median, ratio[ratio.size() / 20], ratio[ratio.size() * 19 / 20], 100 * share);
+  EXPECT_GT(median, 0.5);
+  EXPECT_LT(median, 2.0);
+  EXPECT_GT(share, 0.95);
+}
+
+}  // namespace
+}  // namespace feaprep::fea

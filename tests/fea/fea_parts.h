@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -110,6 +111,55 @@ inline fea::TriSurface plate_with_hole(double L, double W, double t, double a, i
     add(id(k, rings, 0), id(k + 1, rings, 0), id(k + 1, rings, 1), region);
   }
   return s;
+}
+
+// The boundary of a union of unit cubes (cells given by their integer corner), each cube's
+// faces cut into n x n squares, two outward triangles each. Faces where two cells touch are
+// left out, so the result is one closed surface (cells must not meet only along an edge).
+inline fea::TriSurface cube_union_surface(const std::vector<std::array<int, 3>>& cells, int n) {
+  fea::TriSurface s;
+  s.source = "cube_union";
+  std::set<std::array<int, 3>> filled;
+  for (const auto& c : cells)
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        for (int k = 0; k < n; ++k) filled.insert({c[0] * n + i, c[1] * n + j, c[2] * n + k});
+  std::map<std::array<int, 3>, int> index;
+  auto vertex = [&](std::array<int, 3> g) {
+    auto [it, fresh] = index.emplace(g, static_cast<int>(s.points.size()));
+    if (fresh) s.points.push_back({double(g[0]) / n, double(g[1]) / n, double(g[2]) / n});
+    return it->second;
+  };
+  for (const auto& v : filled)
+    for (int axis = 0; axis < 3; ++axis)
+      for (int side = 0; side < 2; ++side) {
+        std::array<int, 3> nb = v;
+        nb[axis] += side ? 1 : -1;
+        if (filled.count(nb)) continue;
+        const int u = (axis + 1) % 3, w = (axis + 2) % 3;
+        std::array<int, 3> g00 = v;
+        g00[axis] += side;
+        std::array<int, 3> g10 = g00, g11 = g00, g01 = g00;
+        g10[u] += 1, g11[u] += 1, g11[w] += 1, g01[w] += 1;
+        int a = vertex(g00), b = vertex(g10), c = vertex(g11), d = vertex(g01);
+        if (side == 0) std::swap(b, d);  // u x w = +axis
+        s.faces.push_back({a, b, c});
+        s.faces.push_back({a, c, d});
+        s.face_region.push_back(0);
+        s.face_region.push_back(0);
+      }
+  return s;
+}
+
+// Tags the faces of s whose three vertices have coordinate `axis` equal to `value`.
+inline void tag_plane(fea::TriSurface* s, const std::string& name, int axis, double value) {
+  s->region_names.push_back(name);
+  const int r = static_cast<int>(s->region_names.size()) - 1;
+  for (size_t f = 0; f < s->faces.size(); ++f) {
+    bool on = true;
+    for (int k = 0; k < 3; ++k) on = on && std::abs(s->points[s->faces[f][k]][axis] - value) < 1e-12;
+    if (on) s->face_region[f] = r;
+  }
 }
 
 }  // namespace feaprep::test

@@ -120,6 +120,34 @@ TEST(CliSolve, MeshCommandKeepsRegions) {
   EXPECT_EQ(g->GetNumberOfCells(), j["tets"].get<long>());
 }
 
+TEST(CliSolve, EstimateWritesTheSizeMapAndMeshFollowsIt) {
+  ScratchDir d;
+  const std::string beam = write_beam(d);
+  const std::string study = write_study(d, kStudy);
+  const RunResult r = run(quote(kExe) + " solve " + quote(study) + " -o " + quote(d / "out.vtu") +
+                          " --target-error 0.3% --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const double eta = j["estimate"]["eta"].get<double>();
+  EXPECT_GT(eta, 0);
+  EXPECT_LT(eta, 1);
+  EXPECT_DOUBLE_EQ(j["estimate"]["target_error"].get<double>(), 0.003);
+  EXPECT_GT(eta, 0.003);  // the mesh is coarser than the target asks for
+  auto g = read_vtu(d / "out.vtu");
+  for (const char* name : {"recovered_stress", "target_size"}) EXPECT_NE(g->GetPointData()->GetArray(name), nullptr) << name;
+  for (const char* name : {"element_error", "error_density"}) EXPECT_NE(g->GetCellData()->GetArray(name), nullptr) << name;
+  // the size map of a 0.3% target refines: the mesh made from it is finer
+  const RunResult m = run(quote(kExe) + " mesh " + quote(beam) + " " + quote(d / "next.vtu") + " --order 2 --size-from " +
+                          quote(d / "out.vtu") + " --json");
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  EXPECT_GT(nlohmann::json::parse(m.out)["tets"].get<long>(), g->GetNumberOfCells());
+  // a result without a size map is refused
+  const RunResult bad = run(quote(kExe) + " mesh " + quote(beam) + " " + quote(d / "x.vtu") + " --size-from " + quote(d / "next.vtu"));
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("has no point array 'target_size'"), std::string::npos) << bad.err;
+  EXPECT_FALSE(std::filesystem::exists(d / "x.vtu"));
+}
+
 struct BadStudy {
   const char* name;
   std::string from, to;   // replace `from` by `to` in kStudy
