@@ -148,6 +148,29 @@ TEST(CliSolve, EstimateWritesTheSizeMapAndMeshFollowsIt) {
   EXPECT_FALSE(std::filesystem::exists(d / "x.vtu"));
 }
 
+TEST(CliSolve, EffectivityWhenTheExactEnergyIsKnown) {
+  ScratchDir d;
+  write_beam(d);
+  // a much finer P2 solve stands in for the exact strain energy
+  std::string fine = kStudy;
+  fine.replace(fine.find("max_volume = 0.02"), 17, "max_volume = 0.0005");
+  const RunResult f = run(quote(kExe) + " solve " + quote(write_study(d, fine, "fine.toml")) + " -o " +
+                          quote(d / "fine.vtu") + " --json");
+  ASSERT_EQ(f.exit_code, 0) << f.err;
+  const double U = nlohmann::json::parse(f.out)["strain_energy"].get<double>();
+  const std::string coarse = std::string(kStudy) + "\n[estimate]\nexact_strain_energy = " + std::to_string(U) + "\n";
+  const RunResult r = run(quote(kExe) + " solve " + quote(write_study(d, coarse)) + " -o " + quote(d / "out.vtu") +
+                          " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j["estimate"].contains("effectivity")) << r.out;
+  const double theta = j["estimate"]["effectivity"].get<double>();
+  std::printf("cantilever P2, %ld dofs: eta %.4f, effectivity %.3f\n", j["dofs"].get<long>(),
+              j["estimate"]["eta"].get<double>(), theta);
+  EXPECT_GT(theta, 0.5);
+  EXPECT_LT(theta, 2.0);
+}
+
 struct BadStudy {
   const char* name;
   std::string from, to;   // replace `from` by `to` in kStudy
@@ -192,7 +215,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadStudy{"RegionSelectsNothing", "point = [10, 0, 0]", "point = [20, 0, 0]", "'tip' selects no face"},
         BadStudy{"Underconstrained", "[[fixed]]\nregion = \"root\"", "[[fixed]]\nregion = \"root\"\ncomponents = [\"x\"]",
                  "rigid-body motion(s) free"},
-        BadStudy{"BadOrder", "order = 2", "order = 3", "order must be 1 or 2"}),
+        BadStudy{"BadOrder", "order = 2", "order = 3", "order must be 1 or 2"},
+        BadStudy{"BadTargetError", "[mesh]", "[estimate]\ntarget_error = 1.5\n\n[mesh]", "target_error must be in (0, 1)"}),
     [](const auto& info) { return std::string(info.param.name); });
 
 }  // namespace
