@@ -102,8 +102,13 @@ Estimate estimate_error(const TetMesh& m, const Material& mat, const Solution& s
     std::vector<std::vector<long>> around(nn);  // elements around each corner node
     for (long e = 0; e < ne; ++e)
       for (int a = 0; a < 4; ++a) around[m.tet(e)[a]].push_back(e);
-    std::vector<Tensor6> acc(nn, Tensor6{});
-    std::vector<int> count(nn, 0);
+    // fits of interior patches are preferred; those of boundary patches (thin, one-sided) only
+    // fill nodes that no interior patch reaches
+    std::vector<char> on_boundary(nn, 0);
+    for (long f = 0; f < m.num_faces(); ++f)
+      for (int a = 0; a < m.nodes_per_face(); ++a) on_boundary[m.face(f)[a]] = 1;
+    std::vector<Tensor6> acc(nn, Tensor6{}), acc_b(nn, Tensor6{});
+    std::vector<int> count(nn, 0), count_b(nn, 0);
     const int terms = p == 1 ? 4 : 10;
     for (long v = 0; v < nn; ++v) {
       if (around[v].empty()) continue;  // a mid-side node
@@ -137,16 +142,18 @@ Estimate estimate_error(const TetMesh& m, const Material& mat, const Solution& s
         for (int a = 0; a < npe; ++a) {
           const int node = m.tet(e)[a];
           const Eigen::VectorXd P = basis(p, (point_at(m, e, node_L(a)) - xv) / h);
-          for (int k = 0; k < 6; ++k) acc[node][k] += P.dot(coef.col(k));
-          ++count[node];
+          auto& A_ = on_boundary[v] ? acc_b : acc;
+          for (int k = 0; k < 6; ++k) A_[node][k] += P.dot(coef.col(k));
+          ++(on_boundary[v] ? count_b : count)[node];
         }
     }
     for (long i = 0; i < nn; ++i) {
-      if (count[i] == 0) {
+      if (count[i] > 0)
+        for (int k = 0; k < 6; ++k) est.recovered_stress[i][k] = acc[i][k] / count[i];
+      else if (count_b[i] > 0)
+        for (int k = 0; k < 6; ++k) est.recovered_stress[i][k] = acc_b[i][k] / count_b[i];
+      else
         ++sum.nodes_averaged;
-        continue;
-      }
-      for (int k = 0; k < 6; ++k) est.recovered_stress[i][k] = acc[i][k] / count[i];
     }
   }
 

@@ -5,9 +5,11 @@
 //    (P1: linear, 4 terms; P2: quadratic, 10 terms) is fitted by least squares to the FE
 //    stress at the elements' sampling points (P1: centroids; P2: the 4 Gauss points), in
 //    coordinates centred on the node and scaled by the patch size. Each fit is evaluated at
-//    every node of its patch, and a node's s* is the mean of those values, so boundary nodes
-//    get values from the interior patches around them. A patch with too few points for its
-//    polynomial is skipped; a node no patch reaches keeps the volume-averaged stress.
+//    every node of its patch, and a node's s* is the mean of the values of the interior
+//    patches (those of corner nodes off the boundary) that reach it, so boundary nodes get
+//    their values from the interior patches around them; boundary patches (thin, one-sided)
+//    only fill nodes no interior patch reaches. A patch with too few points for its polynomial
+//    is skipped; a node no patch reaches keeps the volume-averaged stress.
 //    recovery = Average uses the volume-averaged nodal stress throughout (cheaper, less sharp).
 // 2. Element error in the energy norm: ||e||_K^2 = integral over K of (s* - s_h)^T C^-1
 //    (s* - s_h), with s* interpolated by the element's shape functions. s* - s_h is a
