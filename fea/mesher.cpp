@@ -31,6 +31,10 @@ bool MeshOptions::is_valid(std::string* why) const {
     return bad("min_dihedral_deg must be in [0, 70)");
   if (!(max_volume >= 0.0 && std::isfinite(max_volume))) return bad("max_volume must be >= 0");
   if (order != 1 && order != 2) return bad("order must be 1 or 2");
+  for (size_t i = 0; i < point_size.size(); ++i)
+    if (!(point_size[i] > 0 && std::isfinite(point_size[i])))
+      return bad("point_size: point " + std::to_string(i) + " has a size that is not positive");
+  if (!point_size.empty() && !size.points.empty()) return bad("give a background size field or point sizes, not both");
   if (!size.points.empty() || !size.tets.empty()) {
     if (size.size.size() != size.points.size())
       return bad("the size field needs one size per background point");
@@ -56,7 +60,7 @@ std::string MeshOptions::switches() const {
   }
   if (max_volume > 0) s << "a" << max_volume;
   if (order == 2) s << "o2";
-  if (!size.points.empty()) s << "m";
+  if (!size.points.empty() || !point_size.empty()) s << "m";
   s << "z";  // zero-based indices
   if (!verbose) s << "Q";
   return s.str();
@@ -294,6 +298,13 @@ TetMesh mesh_surface(const TriSurface& s, const MeshOptions& o, MeshSummary* sum
   FEAPREP_ASSERT(tetgen_double_free_fixed());
   tetgenio in, out, bg;
   fill_input(s, &in);
+  if (!o.point_size.empty()) {
+    if (o.point_size.size() != s.points.size())
+      throw Error("mesh", s.source, "", -1, "point_size needs one size per surface point");
+    in.numberofpointmtrs = 1;
+    in.pointmtrlist = new REAL[s.points.size()];
+    for (size_t i = 0; i < s.points.size(); ++i) in.pointmtrlist[i] = o.point_size[i];
+  }
   const bool sized = !o.size.points.empty();
   if (sized) fill_background(o.size, &bg);
   std::string sw = o.switches();

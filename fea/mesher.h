@@ -37,6 +37,9 @@ struct MeshOptions {
   int order = 1;
   // Sizing through a background mesh (-m); empty = none.
   SizeField size;
+  // Or sizes at the surface's own points (-m with the input's point metrics; TetGen
+  // interpolates them inside). One per surface point; empty = none. Not with `size`.
+  std::vector<double> point_size;
   // Let TetGen print its progress (to stderr, so stdout stays clean for --json).
   bool verbose = false;
 

@@ -16,5 +16,6 @@ double parse_amount(const std::string& option, const std::string& text, bool* re
 std::function<int()> add_simplify_command(CLI::App& app);
 std::function<int()> add_mesh_command(CLI::App& app);
 std::function<int()> add_solve_command(CLI::App& app);
+std::function<int()> add_run_command(CLI::App& app);
 
 }  // namespace feaprep

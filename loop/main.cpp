@@ -14,13 +14,14 @@ int main(int argc, char** argv) {
   CLI::App app{
       "feaprep: turns detailed triangulated parts into analysis-ready FE models.\n"
       "Commands: simplify (remove details under error zones), mesh (TetGen), solve (a study\n"
-      "file: mesh and linear-elastic analysis). The adaptive loop (run) will follow.",
+      "file: mesh and linear-elastic analysis), run (the adaptive loop).",
       "feaprep"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "feaprep 0.1.0");
   auto run_simplify = feaprep::add_simplify_command(app);
   auto run_mesh = feaprep::add_mesh_command(app);
   auto run_solve = feaprep::add_solve_command(app);
+  auto run_run = feaprep::add_run_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -31,6 +32,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("simplify")) return run_simplify();
     if (app.got_subcommand("mesh")) return run_mesh();
     if (app.got_subcommand("solve")) return run_solve();
+    if (app.got_subcommand("run")) return run_run();
   } catch (const CLI::Error& e) {
     // an option value that does not parse (e.g. --zone abc): the command line is wrong
     std::cerr << "feaprep: " << e.what() << "\n";

@@ -169,7 +169,7 @@ Study read_study(const std::string& path) {
   } catch (const toml::parse_error& e) {
     throw Error("study", path, "line", static_cast<long long>(e.source().begin.line), std::string(e.description()));
   }
-  Section top(root, "the study", path, {"model", "units", "material", "region", "fixed", "load", "gravity", "mesh", "solver", "estimate", "output"});
+  Section top(root, "the study", path, {"model", "units", "material", "region", "fixed", "load", "gravity", "mesh", "solver", "estimate", "loop", "output"});
 
   const toml::table* model = sub_table(root, "model", path);
   if (!model) throw Error("study", path, "", -1, "missing [model] (with surface = \"part.stl\")");
@@ -286,6 +286,43 @@ Study read_study(const std::string& path) {
     std::string why;
     if (!st.estimator.is_valid(&why)) s.fail_here("[estimate]: " + why);
     if (!(st.exact_strain_energy >= 0)) s.fail_here("[estimate] exact_strain_energy must be >= 0");
+  }
+  if (const toml::table* t = sub_table(root, "loop", path)) {
+    Section s(*t, "[loop]", path, {"target_error", "max_iterations", "zone", "kappa", "r_min", "r_max", "volume_tol",
+                                   "radius_tol", "smoothness", "damping", "output_dir"});
+    Study::Loop& l = st.loop;
+    l.target_error = s.number("target_error", l.target_error);
+    l.max_iterations = static_cast<int>(s.integer("max_iterations", l.max_iterations));
+    if (s.has("zone")) {
+      const toml::node& z = s.node("zone");
+      if (auto str = z.value_exact<std::string>()) {
+        std::string v = *str;
+        l.zone_relative = !v.empty() && v.back() == '%';
+        if (l.zone_relative) v.pop_back();
+        try {
+          l.zone = std::stod(v) / (l.zone_relative ? 100.0 : 1.0);
+        } catch (const std::exception&) {
+          s.fail(z, "[loop] zone must be a length or a percentage like \"1.3%\"");
+        }
+      } else {
+        l.zone = s.number("zone", l.zone);
+        l.zone_relative = false;
+      }
+    }
+    l.kappa = s.number("kappa", l.kappa);
+    l.r_min = s.number("r_min", 0);
+    l.r_max = s.number("r_max", 0);
+    l.volume_tol = s.number("volume_tol", l.volume_tol);
+    l.radius_tol = s.number("radius_tol", l.radius_tol);
+    l.smoothness = s.number("smoothness", l.smoothness);
+    l.damping = s.number("damping", l.damping);
+    l.out_dir = resolve(path, s.string("output_dir", ""));
+    if (!(l.target_error > 0 && l.target_error < 1)) s.fail_here("[loop] target_error must be in (0, 1)");
+    if (l.max_iterations < 1) s.fail_here("[loop] max_iterations must be >= 1");
+    if (!(l.zone > 0) || !(l.kappa > 0) || l.r_min < 0 || l.r_max < 0 || (l.r_max > 0 && l.r_min > l.r_max))
+      s.fail_here("[loop] zone and kappa must be > 0, and 0 <= r_min <= r_max");
+    if (!(l.volume_tol > 0) || !(l.radius_tol > 0) || l.smoothness < 0 || l.damping < 0)
+      s.fail_here("[loop] volume_tol and radius_tol must be > 0, smoothness and damping >= 0");
   }
   if (const toml::table* o = sub_table(root, "output", path)) {
     Section s(*o, "[output]", path, {"file"});

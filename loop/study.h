@@ -28,6 +28,14 @@ struct Study {
   bool estimate = false;            // [estimate] present: run the error estimator
   fea::EstimateOptions estimator;   // [estimate]
   double exact_strain_energy = 0;   // [estimate] exact_strain_energy (0: unknown)
+  // [loop] (feaprep run); kept as plain values so that study.h does not depend on the loop
+  struct Loop {
+    double target_error = 0.05, zone = 0.013, kappa = 0.5, r_min = 0, r_max = 0, volume_tol = 0.001, radius_tol = 0.1;
+    bool zone_relative = true;
+    int max_iterations = 8;
+    double smoothness = 1.0, damping = 0.25;
+    std::string out_dir;  // default: STUDY's folder / STUDY-name_run
+  } loop;
 };
 
 // Throws Error("study", path, "line", N, reason).

@@ -22,6 +22,7 @@ packages=(
   libsuitesparse-dev     # CHOLMOD, the direct sparse solver
   libopenblas0-pthread   # a multi-threaded BLAS for CHOLMOD (Debian's reference BLAS is ~10x slower)
   libtomlplusplus-dev    # the study file (TOML)
+  libceres-dev           # fitting the error-zone radii in the adaptive loop
   calculix-ccx           # CalculiX: the independent solver the tests compare against
 )
 missing=()

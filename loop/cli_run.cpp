@@ -1,0 +1,79 @@
+// cli_run.cpp: `feaprep run STUDY.toml`: the adaptive loop (adaptive.h).
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "common/error.h"
+#include "loop/adaptive.h"
+#include "loop/cli.h"
+#include "loop/study.h"
+
+namespace feaprep {
+
+namespace {
+
+struct RunArgs {
+  std::string study, out;
+  int max_iterations = 0;
+  bool quiet = false;
+};
+
+int run(const RunArgs& a) {
+  const Study st = read_study(a.study);
+  LoopOptions o;
+  o.target_error = st.loop.target_error;
+  o.max_iterations = a.max_iterations > 0 ? a.max_iterations : st.loop.max_iterations;
+  o.zone = st.loop.zone;
+  o.zone_relative = st.loop.zone_relative;
+  o.kappa = st.loop.kappa;
+  o.r_min = st.loop.r_min;
+  o.r_max = st.loop.r_max;
+  o.volume_tol = st.loop.volume_tol;
+  o.radius_tol = st.loop.radius_tol;
+  o.fit.smoothness = st.loop.smoothness;
+  o.fit.damping = st.loop.damping;
+  namespace fs = std::filesystem;
+  o.out_dir = !a.out.empty() ? a.out
+              : !st.loop.out_dir.empty()
+                  ? st.loop.out_dir
+                  : (fs::path(a.study).parent_path() / (fs::path(a.study).stem().string() + "_run")).string();
+  const bool tty = ::isatty(1);
+  auto progress = [&](const std::string& line) {
+    if (a.quiet) return;
+    if (tty) std::printf("\r\033[K%s", line.c_str());
+    else std::printf("%s\n", line.c_str());
+    std::fflush(stdout);
+  };
+  const LoopSummary sum = run_loop(st, o, progress);
+  if (tty && !a.quiet) std::printf("\r\033[K");
+  if (!a.quiet) {
+    std::printf("iter   faces    tets     dofs     eta  max_vm       compliance  radius_change  time (s)\n");
+    for (const auto& r : sum.iterations)
+      std::printf("%4d  %6ld  %6ld  %7ld  %.4f  %-11.5g  %-10.6g  %13.3f  %.1f\n", r.iteration, r.faces, r.tets,
+                  r.dofs, r.eta, r.max_von_mises, r.compliance, r.max_radius_change, r.t_total);
+    std::printf("%s: %s\noutput    %s (report.json, convergence.csv, surface.pvd, volume.pvd)\n",
+                sum.converged ? "converged" : "not converged", sum.reason.c_str(), o.out_dir.c_str());
+  }
+  return sum.converged ? 0 : 3;
+}
+
+}  // namespace
+
+std::function<int()> add_run_command(CLI::App& app) {
+  auto a = std::make_shared<RunArgs>();
+  CLI::App* c = app.add_subcommand(
+      "run",
+      "The adaptive loop: simplify the study's part under error zones, mesh, solve, estimate the\n"
+      "error, and turn the size map into the next radii, until eta meets the [loop] target.\n"
+      "Exit 0 converged, 3 stopped at the iteration limit (outputs complete), 1 an error.\n"
+      "Example: feaprep run examples/bracket/bracket.toml");
+  c->add_option("STUDY", a->study, "study file (.toml) with a [loop] table")->required();
+  c->add_option("-o,--output-dir", a->out, "folder for the iterations' outputs (default: [loop] output_dir, or STUDY_run)");
+  c->add_option("--max-iterations", a->max_iterations, "override [loop] max_iterations");
+  c->add_flag("--quiet", a->quiet, "print nothing on success");
+  return [a] { return run(*a); };
+}
+
+}  // namespace feaprep
