@@ -34,6 +34,7 @@ int run(const RunArgs& a) {
   o.radius_tol = st.loop.radius_tol;
   o.fit.smoothness = st.loop.smoothness;
   o.fit.damping = st.loop.damping;
+  o.fit.huber = st.loop.huber;
   namespace fs = std::filesystem;
   o.out_dir = !a.out.empty() ? a.out
               : !st.loop.out_dir.empty()

@@ -289,7 +289,7 @@ Study read_study(const std::string& path) {
   }
   if (const toml::table* t = sub_table(root, "loop", path)) {
     Section s(*t, "[loop]", path, {"target_error", "max_iterations", "zone", "kappa", "r_min", "r_max", "volume_tol",
-                                   "radius_tol", "smoothness", "damping", "output_dir"});
+                                   "radius_tol", "smoothness", "damping", "huber", "output_dir"});
     Study::Loop& l = st.loop;
     l.target_error = s.number("target_error", l.target_error);
     l.max_iterations = static_cast<int>(s.integer("max_iterations", l.max_iterations));
@@ -316,6 +316,8 @@ Study read_study(const std::string& path) {
     l.radius_tol = s.number("radius_tol", l.radius_tol);
     l.smoothness = s.number("smoothness", l.smoothness);
     l.damping = s.number("damping", l.damping);
+    l.huber = s.number("huber", l.huber);
+    if (!(l.huber > 0)) s.fail_here("[loop] huber must be > 0");
     l.out_dir = resolve(path, s.string("output_dir", ""));
     if (!(l.target_error > 0 && l.target_error < 1)) s.fail_here("[loop] target_error must be in (0, 1)");
     if (l.max_iterations < 1) s.fail_here("[loop] max_iterations must be >= 1");

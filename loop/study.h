@@ -33,7 +33,7 @@ struct Study {
     double target_error = 0.05, zone = 0.013, kappa = 0.5, r_min = 0, r_max = 0, volume_tol = 0.001, radius_tol = 0.1;
     bool zone_relative = true;
     int max_iterations = 8;
-    double smoothness = 1.0, damping = 0.25;
+    double smoothness = 1.0, damping = 0.25, huber = 0.7;
     std::string out_dir;  // default: STUDY's folder / STUDY-name_run
   } loop;
 };
