@@ -178,6 +178,52 @@ void fill_background(const SizeField& sf, tetgenio* bg) {
     for (int k = 0; k < 4; ++k) bg->tetrahedronlist[4 * t + k] = sf.tets[t][k];
 }
 
+// Whether every surface point lies in a tet of the background mesh (up to a small tolerance).
+// TetGen 1.5 aborts on an assertion when a point it sizes falls outside its background mesh.
+bool background_covers(const SizeField& sf, const std::vector<std::array<double, 3>>& pts) {
+  std::array<double, 3> lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  for (const auto& p : sf.points)
+    for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
+  const double ext = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], 1e-300});
+  const double tol = 1e-9 * ext;
+  const int n = std::max(1, static_cast<int>(std::cbrt(static_cast<double>(sf.tets.size()) / 4)));
+  auto cell = [&](double x, int k) { return std::clamp(static_cast<int>((x - lo[k]) / ext * n), 0, n - 1); };
+  std::vector<std::vector<int>> grid(static_cast<size_t>(n) * n * n);
+  for (size_t t = 0; t < sf.tets.size(); ++t) {
+    std::array<int, 3> a{n, n, n}, b{-1, -1, -1};
+    for (int v : sf.tets[t])
+      for (int k = 0; k < 3; ++k) a[k] = std::min(a[k], cell(sf.points[v][k], k)), b[k] = std::max(b[k], cell(sf.points[v][k], k));
+    for (int i = a[0]; i <= b[0]; ++i)
+      for (int j = a[1]; j <= b[1]; ++j)
+        for (int k = a[2]; k <= b[2]; ++k) grid[(static_cast<size_t>(i) * n + j) * n + k].push_back(static_cast<int>(t));
+  }
+  for (const auto& p : pts) {
+    for (int k = 0; k < 3; ++k)
+      if (p[k] < lo[k] - tol || p[k] > hi[k] + tol) return false;
+    bool inside = false;
+    for (int t : grid[(static_cast<size_t>(cell(p[0], 0)) * n + cell(p[1], 1)) * n + cell(p[2], 2)]) {
+      const auto& c = sf.tets[t];
+      const double V = dot(sub(sf.points[c[1]], sf.points[c[0]]),
+                           cross(sub(sf.points[c[2]], sf.points[c[0]]), sub(sf.points[c[3]], sf.points[c[0]])));
+      if (V == 0) continue;
+      // barycentric coordinates as volume ratios; inside when all are >= -tol
+      double worst = 1;
+      for (int f = 0; f < 4; ++f) {
+        std::array<Point3, 4> q{sf.points[c[0]], sf.points[c[1]], sf.points[c[2]], sf.points[c[3]]};
+        q[f] = p;
+        const double Vf = dot(sub(q[1], q[0]), cross(sub(q[2], q[0]), sub(q[3], q[0])));
+        worst = std::min(worst, Vf / V);
+      }
+      if (worst >= -1e-9) {
+        inside = true;
+        break;
+      }
+    }
+    if (!inside) return false;
+  }
+  return true;
+}
+
 // After a code-3 failure: TetGen's -d mode lists the faces that take part in intersections;
 // map them back to the input's face numbers.
 std::string intersecting_faces(const TriSurface& s) {
@@ -306,6 +352,10 @@ TetMesh mesh_surface(const TriSurface& s, const MeshOptions& o, MeshSummary* sum
     for (size_t i = 0; i < s.points.size(); ++i) in.pointmtrlist[i] = o.point_size[i];
   }
   const bool sized = !o.size.points.empty();
+  if (sized && !background_covers(o.size, s.points))
+    throw Error("mesh", s.source, "", -1,
+                "the surface reaches outside the size field's background mesh (TetGen 1.5 cannot size such "
+                "points); use a size field computed on this surface");
   if (sized) fill_background(o.size, &bg);
   std::string sw = o.switches();
   try {

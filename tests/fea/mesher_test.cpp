@@ -91,6 +91,20 @@ TEST(Mesher, SizeFieldRefinesWhereItIsSmall) {
   EXPECT_GT(left, 2 * right) << "left " << left << " right " << right;
 }
 
+TEST(Mesher, SizeFieldThatDoesNotCoverTheSurfaceIsAClearError) {
+  // TetGen 1.5 would abort on an assertion; we refuse first
+  const TetMesh bg = mesh_surface(test::box_surface({1, 1, 1}, {1, 1, 1}), MeshOptions{}, nullptr);
+  MeshOptions o;
+  for (long i = 0; i < bg.num_nodes(); ++i) o.size.points.push_back(bg.nodes[i]), o.size.size.push_back(0.2);
+  for (long e = 0; e < bg.num_tets(); ++e) o.size.tets.push_back({bg.tet(e)[0], bg.tet(e)[1], bg.tet(e)[2], bg.tet(e)[3]});
+  try {
+    mesh_surface(test::box_surface({1.2, 1, 1}, {1, 1, 1}), o, nullptr);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("reaches outside the size field"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Mesher, OpenSurfaceIsAClearError) {
   TriSurface s = test::box_surface({1, 1, 1}, {1, 1, 1});
   s.faces.pop_back();
