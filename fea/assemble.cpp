@@ -133,6 +133,12 @@ std::vector<std::vector<long>> color_elements(const TetMesh& m) {
   return colors;
 }
 
+void zero_fixed_off_diagonal(SparseMatrix* K, const std::vector<char>& fixed) {
+  for (long c = 0; c < K->cols(); ++c)
+    for (SparseMatrix::InnerIterator it(*K, c); it; ++it)
+      if ((fixed[c] || fixed[it.row()]) && it.row() != c) it.valueRef() = 0;
+}
+
 Eigen::MatrixXd element_stiffness(const TetMesh& m, const Eigen::Matrix<double, 6, 6>& D, long e) {
   if (m.order == 2) {
     Eigen::Matrix<double, 30, 30> K;

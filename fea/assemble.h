@@ -31,6 +31,10 @@ SparseMatrix assemble_stiffness(const TetMesh& mesh, const Material& material, i
 // The 3*NPE x 3*NPE stiffness of element e (dynamic size: 12 or 30).
 Eigen::MatrixXd element_stiffness(const TetMesh& mesh, const Eigen::Matrix<double, 6, 6>& D, long e);
 
+// Zeroes the off-diagonal entries of every row and column whose DOF is fixed (fixed[dof] != 0),
+// keeping the diagonal: how constrained DOFs are imposed on a full symmetric K.
+void zero_fixed_off_diagonal(SparseMatrix* K, const std::vector<char>& fixed);
+
 // Element colouring used by the assembly (exposed for tests): no two elements of one colour
 // share a node.
 std::vector<std::vector<long>> color_elements(const TetMesh& mesh);

@@ -60,10 +60,7 @@ ReactionRows impose(SparseMatrix* K, Eigen::VectorXd* f, const Dirichlet& d) {
       if (!fixed[it.row()]) (*f)[it.row()] -= it.value() * uc[c];
     }
   }
-  for (long c = 0; c < n; ++c)
-    for (SparseMatrix::InnerIterator it(*K, c); it; ++it)
-      if (fixed[c] || fixed[it.row()])
-        if (it.row() != c) it.valueRef() = 0;
+  zero_fixed_off_diagonal(K, fixed);
   for (size_t j = 0; j < d.dofs.size(); ++j) {
     const int c = d.dofs[j];
     (*f)[c] = K->coeff(c, c) * uc[c];

@@ -131,9 +131,7 @@ Eigen::VectorXd solve_two_level_pcg(const TetMesh& m, const Material& mat, const
     const int node = dof / 3;
     if (coarse_of[node] >= 0) P.coarse_fixed[3 * coarse_of[node] + dof % 3] = 1;
   }
-  for (long c = 0; c < Kc.cols(); ++c)
-    for (SparseMatrix::InnerIterator it(Kc, c); it; ++it)
-      if ((P.coarse_fixed[c] || P.coarse_fixed[it.row()]) && it.row() != c) it.valueRef() = 0;
+  zero_fixed_off_diagonal(&Kc, P.coarse_fixed);
   P.coarse.cholmod().print = 0;
   P.coarse.compute(Kc);
   if (P.coarse.info() != Eigen::Success)

@@ -13,6 +13,9 @@ namespace feaprep {
 // number, *relative = false). Throws CLI::ValidationError naming the option.
 double parse_amount(const std::string& option, const std::string& text, bool* relative);
 
+// Throws Error(stage, path, ...) when the folder path would be written in does not exist.
+void check_output_folder(const std::string& stage, const std::string& path);
+
 std::function<int()> add_simplify_command(CLI::App& app);
 std::function<int()> add_mesh_command(CLI::App& app);
 std::function<int()> add_solve_command(CLI::App& app);

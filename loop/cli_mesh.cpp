@@ -29,9 +29,7 @@ void check_output(const std::string& out, const char* ext, const char* stage) {
   namespace fs = std::filesystem;
   if (fs::path(out).extension() != ext)
     throw Error(stage, out, "", -1, std::string("the output must be a ") + ext + " file");
-  const auto dir = fs::path(out).parent_path();
-  if (!dir.empty() && !fs::is_directory(dir))
-    throw Error(stage, out, "", -1, "the output folder '" + dir.string() + "' does not exist");
+  check_output_folder(stage, out);
 }
 
 int run(const MeshArgs& a) {

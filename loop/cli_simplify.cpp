@@ -35,6 +35,12 @@ double parse_amount(const std::string& option, const std::string& text, bool* re
   return *relative ? x / 100.0 : x;
 }
 
+void check_output_folder(const std::string& stage, const std::string& path) {
+  const auto dir = std::filesystem::path(path).parent_path();
+  if (!dir.empty() && !std::filesystem::is_directory(dir))
+    throw Error(stage, path, "", -1, "the output folder '" + dir.string() + "' does not exist");
+}
+
 namespace {
 
 struct SimplifyArgs {
@@ -85,11 +91,7 @@ int run(const SimplifyArgs& a) {
   const bool to_vtp = out_ext == ".vtp" || out_ext == ".VTP";
   if (!to_vtp && !is_mesh_format(a.out))
     throw Error("simplify", a.out, "", -1, "unsupported output format '" + out_ext + "' (use .obj, .off, .stl, .ply or .vtp)");
-  {
-    auto dir = std::filesystem::path(a.out).parent_path();
-    if (!dir.empty() && !std::filesystem::is_directory(dir))
-      throw Error("simplify", a.out, "", -1, "the output folder '" + dir.string() + "' does not exist");
-  }
+  check_output_folder("simplify", a.out);
   if (a.backend != "cpu")
     throw Error("simplify", "", "", -1, "backend '" + a.backend + "' is not available (only cpu so far)");
 

@@ -75,9 +75,7 @@ int run(const SolveArgs& a) {
   if (out.empty()) out = (std::filesystem::path(a.study).replace_extension(".vtu")).string();
   if (std::filesystem::path(out).extension() != ".vtu")
     throw Error("solve", out, "", -1, "the output must be a .vtu file");
-  const auto dir = std::filesystem::path(out).parent_path();
-  if (!dir.empty() && !std::filesystem::is_directory(dir))
-    throw Error("solve", out, "", -1, "the output folder '" + dir.string() + "' does not exist");
+  check_output_folder("solve", out);
   if (a.threads >= 0) st.solver.threads = a.threads;
   if (!a.method.empty() && !fea::parse_method(a.method, &st.solver.linear.method))
     throw Error("solve", "", "", -1, "invalid option: --method must be auto, direct or iterative");

@@ -16,12 +16,7 @@
 namespace feaprep::fea {
 namespace {
 
-Material steel() {
-  Material m;
-  m.youngs_modulus = 210000;
-  m.poisson_ratio = 0.3;
-  return m;
-}
+using test::steel;
 
 // u, its gradient (du_i/dx_j) and the body force b = -div sigma = -(mu lap u + (lambda + mu)
 // grad div u), for degree 2 (p = 1) or 3 (p = 2), scaled by s.

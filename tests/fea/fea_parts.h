@@ -3,14 +3,33 @@
 
 #include <array>
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <set>
 #include <string>
 #include <vector>
 
+#include "fea/material.h"
 #include "fea/surface.h"
 
 namespace feaprep::test {
+
+// The material of the solver tests: steel in N and mm.
+inline fea::Material steel() {
+  fea::Material m;
+  m.youngs_modulus = 210000;
+  m.poisson_ratio = 0.3;
+  return m;
+}
+
+// Writes s as an OFF file (leaving out its last `drop` faces, to make it open).
+inline void write_off(const fea::TriSurface& s, const std::string& path, size_t drop = 0) {
+  std::ofstream out(path);
+  out << "OFF\n" << s.points.size() << " " << s.faces.size() - drop << " 0\n";
+  for (const auto& p : s.points) out << p[0] << " " << p[1] << " " << p[2] << "\n";
+  for (size_t f = 0; f + drop < s.faces.size(); ++f)
+    out << "3 " << s.faces[f][0] << " " << s.faces[f][1] << " " << s.faces[f][2] << "\n";
+}
 
 // The box [0,lx] x [0,ly] x [0,lz], each side cut into a grid of n[k] divisions per axis,
 // outward triangles. Regions: xmin xmax ymin ymax zmin zmax (1..6).

@@ -12,12 +12,7 @@
 namespace feaprep::fea {
 namespace {
 
-Material steel() {
-  Material m;
-  m.youngs_modulus = 210000;
-  m.poisson_ratio = 0.3;
-  return m;
-}
+using test::steel;
 
 TetMesh box_mesh(std::array<double, 3> l, std::array<int, 3> n, int order, double max_volume) {
   MeshOptions o;

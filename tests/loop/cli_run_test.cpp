@@ -15,13 +15,7 @@ namespace {
 
 TEST(CliRun, ImpossibleTargetStopsAtTheLimitWithCompleteOutputs) {
   ScratchDir d;
-  {
-    const fea::TriSurface s = box_surface({10, 1, 1}, {20, 2, 2});
-    std::ofstream out(d / "beam.off");
-    out << "OFF\n" << s.points.size() << " " << s.faces.size() << " 0\n";
-    for (const auto& p : s.points) out << p[0] << " " << p[1] << " " << p[2] << "\n";
-    for (const auto& f : s.faces) out << "3 " << f[0] << " " << f[1] << " " << f[2] << "\n";
-  }
+  write_off(box_surface({10, 1, 1}, {20, 2, 2}), d / "beam.off");
   std::ofstream(d / "study.toml") << R"(
 [model]
 surface = "beam.off"

@@ -27,11 +27,7 @@ const std::string kExe = FEAPREP_EXE;
 std::string write_beam(const ScratchDir& d, bool open = false) {
   const fea::TriSurface s = box_surface({10, 1, 1}, {10, 1, 1});
   const std::string path = d / (open ? "beam_open.off" : "beam.off");
-  std::ofstream out(path);
-  out << "OFF\n" << s.points.size() << " " << s.faces.size() - (open ? 1 : 0) << " 0\n";
-  for (const auto& p : s.points) out << p[0] << " " << p[1] << " " << p[2] << "\n";
-  for (size_t f = 0; f + (open ? 1 : 0) < s.faces.size(); ++f)
-    out << "3 " << s.faces[f][0] << " " << s.faces[f][1] << " " << s.faces[f][2] << "\n";
+  write_off(s, path, open ? 1 : 0);
   return path;
 }
 
