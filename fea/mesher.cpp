@@ -224,31 +224,10 @@ bool background_covers(const SizeField& sf, const std::vector<std::array<double,
   return true;
 }
 
-// After a code-3 failure: TetGen's -d mode lists the faces that take part in intersections;
-// map them back to the input's face numbers.
+// After a code-3 failure: the faces named by crossing_faces(), as a message.
 std::string intersecting_faces(const TriSurface& s) {
-  tetgenio in, out;
-  fill_input(s, &in);
-  char sw[] = "pdzQ";
-  try {
-    StdoutToStderr quiet_stdout;
-    tetrahedralize(sw, &in, &out);
-  } catch (int) {
-    return "";
-  }
-  std::unordered_map<Key, int, KeyHash> index;
-  for (size_t f = 0; f < s.faces.size(); ++f)
-    index.emplace(sorted(s.faces[f][0], s.faces[f][1], s.faces[f][2]), static_cast<int>(f));
-  // -d lists every face that takes part in an intersection, not the pairs
-  std::vector<int> found;
-  for (int f = 0; f < out.numberoftrifaces; ++f) {
-    const int* t = out.trifacelist + 3 * f;
-    auto it = index.find(sorted(t[0], t[1], t[2]));
-    if (it != index.end()) found.push_back(it->second);
-  }
+  const std::vector<int> found = crossing_faces(s);
   if (found.empty()) return "";
-  std::sort(found.begin(), found.end());
-  found.erase(std::unique(found.begin(), found.end()), found.end());
   std::string list;
   for (size_t k = 0; k < std::min<size_t>(found.size(), 8); ++k) list += (k ? ", " : "") + std::to_string(found[k]);
   if (found.size() > 8) list += ", ...";
@@ -328,6 +307,33 @@ void read_output(const tetgenio& out, int order, TetMesh* m) {
 }
 
 }  // namespace
+
+// TetGen's -d mode lists every face that takes part in an intersection (not the pairs); map
+// them back to the input's face numbers.
+std::vector<int> crossing_faces(const TriSurface& s) {
+  tetgenio in, out;
+  fill_input(s, &in);
+  char sw[] = "pdzQ";
+  try {
+    StdoutToStderr quiet_stdout;
+    tetrahedralize(sw, &in, &out);
+  } catch (int) {
+    return {};
+  }
+  std::unordered_map<Key, int, KeyHash> index;
+  for (size_t f = 0; f < s.faces.size(); ++f)
+    index.emplace(sorted(s.faces[f][0], s.faces[f][1], s.faces[f][2]), static_cast<int>(f));
+  std::vector<int> found;
+  for (int f = 0; f < out.numberoftrifaces; ++f) {
+    const int* t = out.trifacelist + 3 * f;
+    auto it = index.find(sorted(t[0], t[1], t[2]));
+    if (it != index.end()) found.push_back(it->second);
+  }
+  std::sort(found.begin(), found.end());
+  found.erase(std::unique(found.begin(), found.end()), found.end());
+  return found;
+}
+
 
 TetMesh mesh_surface(const TriSurface& s, const MeshOptions& o, MeshSummary* summary) {
   const auto t0 = std::chrono::steady_clock::now();

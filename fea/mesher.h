@@ -61,6 +61,11 @@ struct MeshSummary {
 // and every TetGen failure (a self-intersecting surface names two faces that cross).
 TetMesh mesh_surface(const TriSurface& surface, const MeshOptions& options, MeshSummary* summary);
 
+// The faces of `surface` that cross other faces, as TetGen's detection mode (-d) finds them;
+// empty when it finds none. Used to name them in errors, and by the loop to shrink the error
+// zones there.
+std::vector<int> crossing_faces(const TriSurface& surface);
+
 // Per-region face counts of a mesh's boundary (index = region).
 std::vector<long> boundary_faces_per_region(const TetMesh& mesh);
 

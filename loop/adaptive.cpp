@@ -6,11 +6,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <set>
-
-#include <nlohmann/json.hpp>
 
 #include "common/atomic_file.h"
 #include "common/error.h"
@@ -18,7 +15,10 @@
 #include "fea/mesher.h"
 #include "fea/solve.h"
 #include "kernels/backend.h"
+#include "loop/loop_report.h"
+#include "loop/loop_state.h"
 #include "loop/part_surface.h"
+#include "loop/radii_update.h"
 #include "loop/size_to_radii.h"
 #include "loop/vtk_out.h"
 #include "simplify/mesh_io.h"
@@ -30,140 +30,188 @@ namespace feaprep {
 namespace {
 
 namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+using V3 = std::array<double, 3>;
 
-double since(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-void write_text(const std::string& path, const std::string& text) {
-  write_atomically(path, [&](const std::string& tmp) {
-    std::ofstream out(tmp);
-    out << text;
-    if (!out) throw Error("write", path, "", -1, "write failed");
-  });
-}
-
-std::string iter_name(int k, const char* what) {
+std::string fmt(const char* f, double a) {
   char b[64];
-  std::snprintf(b, sizeof b, "iter_%03d_%s", k, what);
+  std::snprintf(b, sizeof b, f, a);
   return b;
 }
 
-void write_outputs(const std::string& dir, const Study& st, const LoopOptions& o, const LoopSummary& sum) {
-  std::string csv =
-      "iteration,faces,tets,dofs,eta,max_von_mises,compliance,volume_change,max_zone_use,max_radius_change,"
-      "radius_min,radius_max,tetgen_retries,t_simplify,t_mesh,t_solve,t_estimate,t_fit,t_total\n";
-  nlohmann::json iters = nlohmann::json::array();
-  std::string pvd_s, pvd_v;
-  for (const IterationRecord& r : sum.iterations) {
-    char line[512];
-    std::snprintf(line, sizeof line, "%d,%ld,%ld,%ld,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n",
-                  r.iteration, r.faces, r.tets, r.dofs, r.eta, r.max_von_mises, r.compliance, r.volume_change,
-                  r.max_zone_use, r.max_radius_change, r.radius_min, r.radius_max, r.tetgen_retries, r.t_simplify,
-                  r.t_mesh, r.t_solve, r.t_estimate, r.t_fit, r.t_total);
-    csv += line;
-    iters.push_back({{"iteration", r.iteration}, {"faces", r.faces}, {"tets", r.tets}, {"dofs", r.dofs},
-                     {"eta", r.eta}, {"max_von_mises", r.max_von_mises}, {"compliance", r.compliance},
-                     {"volume_change", r.volume_change}, {"max_zone_use", r.max_zone_use},
-                     {"max_radius_change", r.max_radius_change}, {"radius_min", r.radius_min},
-                     {"radius_max", r.radius_max}, {"tetgen_retries", r.tetgen_retries},
-                     {"fit", {{"iterations", r.fit.iterations}, {"initial_cost", r.fit.initial_cost},
-                              {"final_cost", r.fit.final_cost}, {"seconds", r.fit.seconds}}},
-                     {"time", {{"simplify", r.t_simplify}, {"mesh", r.t_mesh}, {"solve", r.t_solve},
-                               {"estimate", r.t_estimate}, {"fit", r.t_fit}, {"total", r.t_total}}},
-                     {"surface", iter_name(r.iteration, "surface.vtp")},
-                     {"volume", iter_name(r.iteration, "volume.vtu")}});
-    pvd_s += "    <DataSet timestep=\"" + std::to_string(r.iteration) + "\" file=\"" + iter_name(r.iteration, "surface.vtp") + "\"/>\n";
-    pvd_v += "    <DataSet timestep=\"" + std::to_string(r.iteration) + "\" file=\"" + iter_name(r.iteration, "volume.vtu") + "\"/>\n";
+// What every iteration needs of the part.
+struct Part {
+  TriangleSoup soup;
+  double diag = 0, r_min = 0, r_max = 0;
+  std::vector<std::pair<int, int>> edges;  // of the original mesh
+  std::string units;
+};
+
+// The original surface, tagged by the study's regions (the simplifier keeps their borders).
+std::unique_ptr<Surface> tagged_original(const Study& st, const Part& p) {
+  auto s = std::make_unique<Surface>();
+  build_surface(p.soup, s.get());
+  if (!st.regions.empty()) tag_regions(s.get(), st.regions, p.diag);
+  return s;
+}
+
+// Shrinks the radii of the original vertices near the faces TetGen names (crossing faces of
+// the simplified surface): within twice the largest radius of the faces' corners, x 0.5.
+// Returns how many radii shrank.
+long shrink_near(const std::vector<int>& faces, const fea::TriSurface& tri, const Part& p, double r_min,
+                 std::vector<double>* radii) {
+  std::vector<std::pair<V3, double>> balls;  // centre, reach
+  for (int f : faces)
+    for (int a = 0; a < 3; ++a) {
+      const V3& x = tri.points[tri.faces[f][a]];
+      double r = 0;  // the corner is an original vertex: find its radius
+      for (size_t i = 0; i < p.soup.points.size(); ++i)
+        if (p.soup.points[i] == x) r = (*radii)[i];
+      balls.push_back({x, 2 * std::max(r, r_min)});
+    }
+  long n = 0;
+  for (size_t i = 0; i < p.soup.points.size(); ++i)
+    for (const auto& [c, reach] : balls) {
+      const V3& x = p.soup.points[i];
+      const double d2 = (x[0] - c[0]) * (x[0] - c[0]) + (x[1] - c[1]) * (x[1] - c[1]) + (x[2] - c[2]) * (x[2] - c[2]);
+      if (d2 <= reach * reach) {
+        (*radii)[i] = std::max(r_min, 0.5 * (*radii)[i]);
+        ++n;
+        break;
+      }
+    }
+  return n;
+}
+
+// The simplified surface as sorted faces of original vertex ids (each face rotated to start
+// at its smallest id, keeping its orientation): equal signatures, equal surfaces.
+std::vector<std::array<int, 3>> signature(const Surface& s) {
+  std::vector<std::array<int, 3>> out;
+  for (auto f : s.mesh.faces()) {
+    std::array<int, 3> t;
+    int k = 0;
+    for (auto v : s.mesh.fv_range(f)) t[k++] = s.mesh.property(s.original_vertex, v);
+    std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+    out.push_back(t);
   }
-  auto pvd = [](const std::string& sets) {
-    return "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n" + sets +
-           "  </Collection>\n</VTKFile>\n";
-  };
-  write_text(dir + "/convergence.csv", csv);
-  write_text(dir + "/surface.pvd", pvd(pvd_s));
-  write_text(dir + "/volume.pvd", pvd(pvd_v));
-  const nlohmann::json report = {{"study", st.path},
-                                 {"surface", st.surface},
-                                 {"target_error", o.target_error},
-                                 {"kappa", o.kappa},
-                                 {"max_iterations", o.max_iterations},
-                                 {"radius_tol", o.radius_tol},
-                                 {"volume_tol", o.volume_tol},
-                                 {"converged", sum.converged},
-                                 {"reason", sum.reason},
-                                 {"seconds", sum.seconds},
-                                 {"iterations", iters}};
-  write_text(dir + "/report.json", report.dump(2) + "\n");
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// The radii an iteration used, one per original vertex, in the format of
+// `feaprep simplify --radii` (so that a user can reproduce the iteration's surface).
+void write_radii(const std::vector<double>& radii, const std::string& path) {
+  write_atomically(path, [&](const std::string& tmp) {
+    std::FILE* f = std::fopen(tmp.c_str(), "w");
+    if (!f) throw Error("write", path, "", -1, "cannot create the file");
+    std::fprintf(f, "# error-zone radius per original vertex (feaprep run)\n");
+    for (double r : radii) std::fprintf(f, "%.17g\n", r);
+    const bool ok = std::fflush(f) == 0 && !std::ferror(f);
+    std::fclose(f);
+    if (!ok) throw Error("write", path, "", -1, "write failed (disk full?)");
+  });
 }
 
 }  // namespace
 
-LoopSummary run_loop(const Study& st, const LoopOptions& o, const std::function<void(const std::string&)>& progress) {
-  const auto t0 = std::chrono::steady_clock::now();
+LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& progress) {
+  const auto t0 = Clock::now();
   if (!(o.target_error > 0 && o.target_error < 1)) throw Error("loop", st.path, "", -1, "target_error must be in (0, 1)");
   if (o.max_iterations < 1) throw Error("loop", st.path, "", -1, "max_iterations must be >= 1");
   if (!(o.kappa > 0)) throw Error("loop", st.path, "", -1, "kappa must be > 0");
-  TriangleSoup soup = read_soup(st.surface);
-  const ValidationReport rep = validate_soup(soup, st.surface);
-  if (!rep.closed())
-    throw Error("loop", st.surface, "", -1, "the surface is open: the loop needs a closed solid");
-  const double diag = rep.bbox_diagonal;
-  const double r_min = o.r_min > 0 ? o.r_min : 5e-4 * diag, r_max = o.r_max > 0 ? o.r_max : 0.05 * diag;
-  std::vector<double> radii(soup.points.size(), std::clamp(o.zone_relative ? o.zone * diag : o.zone, r_min, r_max));
-  std::set<std::pair<int, int>> edge_set;
-  for (const auto& f : soup.faces)
-    for (int k = 0; k < 3; ++k) edge_set.insert(std::minmax(f[k], f[(k + 1) % 3]));
-  const std::vector<std::pair<int, int>> edges(edge_set.begin(), edge_set.end());
-  fs::create_directories(o.out_dir);
-  const std::string units = "length " + st.length_unit + ", force " + st.force_unit + ", stress " + st.force_unit + "/" +
-                            st.length_unit + "^2";
+  if (!(o.safety > 0 && o.safety <= 1)) throw Error("loop", st.path, "", -1, "safety must be in (0, 1]");
+  if (!(o.radius_growth >= 1)) throw Error("loop", st.path, "", -1, "radius_growth must be >= 1");
+  Part part;
+  part.soup = read_soup(st.surface);
+  const ValidationReport rep = validate_soup(part.soup, st.surface);
+  if (!rep.closed()) throw Error("loop", st.surface, "", -1, "the surface is open: the loop needs a closed solid");
+  part.diag = rep.bbox_diagonal;
+  const double r_min = o.r_min > 0 ? o.r_min : 5e-4 * part.diag;
+  const double r_max = o.r_max > 0 ? o.r_max : 0.05 * part.diag;
+  if (!(r_min <= r_max)) throw Error("loop", st.path, "", -1, "r_min must not exceed r_max");
+  {
+    std::set<std::pair<int, int>> edge_set;
+    for (const auto& f : part.soup.faces)
+      for (int k = 0; k < 3; ++k) edge_set.insert(std::minmax(f[k], f[(k + 1) % 3]));
+    part.edges.assign(edge_set.begin(), edge_set.end());
+  }
+  part.units = "length " + st.length_unit + ", force " + st.force_unit + ", stress " + st.force_unit + "/" +
+               st.length_unit + "^2";
   auto backend = kernels::make_cpu_backend(st.solver.threads);
   RadiusFitOptions fit = o.fit;
   fit.r_min = r_min;
   fit.r_max = r_max;
+  const RadiusUpdateOptions uo{o.radius_tol, o.radius_growth};
 
+  // the state: fresh, or the last complete iteration of an earlier run
   LoopSummary sum;
-  fea::TetMesh prev_mesh;
-  std::vector<double> prev_size;
-  for (int k = 1; k <= o.max_iterations; ++k) {
-    const auto ti = std::chrono::steady_clock::now();
+  LoopState state;
+  state.fingerprint = fingerprint_files({st.path, st.surface});
+  fs::create_directories(o.out_dir);
+  if (o.resume) {
+    sum.iterations = read_loop_records(o.out_dir + "/report.json");
+    if (sum.iterations.empty()) throw Error("resume", o.out_dir + "/report.json", "", -1, "lists no complete iteration");
+    const int done = sum.iterations.back().iteration;
+    const std::string sp = o.out_dir + "/" + iteration_file(done, "state.bin");
+    const LoopState saved = load_state(sp);
+    if (saved.fingerprint != state.fingerprint)
+      throw Error("resume", st.path, "", -1,
+                  "the study or its surface changed since the run in " + o.out_dir + "; run without --resume");
+    if (saved.iterations_done != done || saved.radii.size() != part.soup.points.size())
+      throw Error("resume", sp, "", -1, "does not match report.json or the surface");
+    state = saved;
+    sum.resumed_from = done;
+    progress("resuming after iteration " + std::to_string(done) + " of the run in " + o.out_dir, false);
+  } else {
+    state.radii.assign(part.soup.points.size(),
+                       std::clamp(o.zone_relative ? o.zone * part.diag : o.zone, r_min, r_max));
+  }
+
+  bool finished = false;  // a resumed run that had already converged
+  if (o.resume) {
+    const IterationRecord& r = sum.iterations.back();
+    finished = r.eta <= o.target_error && (r.max_radius_change <= o.radius_tol || r.shape_settled);
+  }
+  for (int k = state.iterations_done + 1; !finished && k <= o.max_iterations; ++k) {
+    const auto ti = Clock::now();
+    const std::string it = "iteration " + std::to_string(k) + ": ";
     IterationRecord rec;
     rec.iteration = k;
-    auto [rmin_it, rmax_it] = std::minmax_element(radii.begin(), radii.end());
-    rec.radius_min = *rmin_it;
-    rec.radius_max = *rmax_it;
+    auto [lo_it, hi_it] = std::minmax_element(state.radii.begin(), state.radii.end());
+    rec.radius_min = *lo_it;
+    rec.radius_max = *hi_it;
 
     // simplify the original surface, then mesh it; if TetGen refuses, shrink the radii
+    // around the faces it names (everywhere when it names none) and try again
     std::unique_ptr<Surface> sp;
     fea::TetMesh mesh;
-    std::vector<double> used = radii;
+    std::vector<double> used = state.radii;
     for (int attempt = 0;; ++attempt) {
-      auto t = std::chrono::steady_clock::now();
-      sp = std::make_unique<Surface>();
-      Surface& s = *sp;
-      build_surface(soup, &s);
-      if (!st.regions.empty()) tag_regions(&s, st.regions, diag);
+      auto t = Clock::now();
+      progress(it + "simplifying " + std::to_string(part.soup.faces.size()) + " faces", true);
+      sp = tagged_original(st, part);
       SimplifyOptions so;
       so.volume_tol = o.volume_tol;
       so.threads = st.solver.threads;
-      const SimplifySummary ss = simplify(&s, used, so, backend.get());
+      const SimplifySummary ss = simplify(sp.get(), used, so, backend.get());
       rec.t_simplify += since(t);
       rec.faces = ss.faces_out;
       rec.volume_change = ss.volume_in != 0 ? ss.volume_change / ss.volume_in : 0;
       rec.max_zone_use = ss.max_zone_use;
-      progress("iteration " + std::to_string(k) + ": simplified " + std::to_string(ss.faces_in) + " -> " +
-               std::to_string(ss.faces_out) + " faces");
-      t = std::chrono::steady_clock::now();
-      fea::TriSurface tri = to_tri_surface(s, st.surface);
+      progress(it + "simplified " + std::to_string(ss.faces_in) + " -> " + std::to_string(ss.faces_out) +
+                   " faces, volume change " + fmt("%+.3f%%", 100 * rec.volume_change) + " (" +
+                   fmt("%.1f s", since(t)) + ")",
+               false);
+      t = Clock::now();
+      progress(it + "meshing with TetGen", true);
+      const fea::TriSurface tri = to_tri_surface(*sp, st.surface);
       fea::MeshOptions mo = st.mesh;
-      if (k > 1) {
-        // sizes at the new surface's points, from the previous mesh's size map (nearest
-        // boundary node); TetGen interpolates them inside. (The previous mesh itself as a
-        // background mesh does not cover the new surface where it moved outward, and TetGen
-        // leaves such places without a size.)
+      if (!state.sizes.empty()) {
+        // the size map, given at the new surface's points; TetGen interpolates it inside
         mo.max_volume = 0;
-        mo.point_size = sizes_at(tri.points, prev_mesh, prev_size);
+        mo.point_size = sizes_from(state.sizes, tri.points);
       }
       try {
         mesh = fea::mesh_surface(tri, mo, nullptr);
@@ -171,26 +219,39 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const std::function<
         break;
       } catch (const Error& e) {
         rec.t_mesh += since(t);
-        if (attempt >= o.tetgen_retries) throw;
+        if (attempt >= o.tetgen_retries)
+          throw Error("loop", st.surface, "", -1,
+                      it + "TetGen refused the simplified surface " + std::to_string(attempt + 1) +
+                          " times, last: " + e.reason() + " (the radii were shrunk each time; try a smaller [loop] zone)");
         ++rec.tetgen_retries;
-        progress("iteration " + std::to_string(k) + ": TetGen refused the simplified surface (" + e.reason() +
-                 "); retrying with radii x 0.7");
-        for (double& r : used) r = std::max(r_min, 0.7 * r);
+        const std::vector<int> named = fea::crossing_faces(tri);
+        if (!named.empty() && named.size() <= 200) {
+          rec.tetgen_local_shrinks += shrink_near(named, tri, part, r_min, &used);
+          progress(it + "TetGen refused the simplified surface (" + e.reason() + "); shrinking the radii around " +
+                       std::to_string(named.size()) + " faces it names",
+                   false);
+        } else {
+          for (double& r : used) r = std::max(r_min, 0.7 * r);
+          progress(it + "TetGen refused the simplified surface (" + e.reason() + "); retrying with radii x 0.7", false);
+        }
       }
     }
     rec.tets = mesh.num_tets();
-    progress("iteration " + std::to_string(k) + ": meshed " + std::to_string(mesh.num_tets()) + " tets");
+    progress(it + "meshed " + std::to_string(mesh.num_tets()) + " tets (" + fmt("%.1f s", rec.t_mesh) + ")", false);
 
-    auto t = std::chrono::steady_clock::now();
+    auto t = Clock::now();
+    progress(it + "solving", true);
     fea::SolveSummary ssum;
     const fea::Solution sol = fea::solve(mesh, st.model, st.solver, &ssum);
     rec.t_solve = since(t);
     rec.dofs = ssum.dofs;
     rec.max_von_mises = ssum.max_von_mises;
     rec.compliance = 2 * ssum.strain_energy;
-    t = std::chrono::steady_clock::now();
+    progress(it + "solved " + std::to_string(ssum.dofs) + " DOFs (" + fmt("%.1f s", rec.t_solve) + ")", false);
+    t = Clock::now();
+    progress(it + "estimating the error", true);
     fea::EstimateOptions eo = st.estimator;
-    eo.target_error = o.target_error;
+    eo.target_error = o.safety * o.target_error;
     fea::EstimateSummary es;
     const fea::Estimate est = fea::estimate_error(mesh, st.model.material, sol, eo, &es);
     rec.t_estimate = since(t);
@@ -200,41 +261,141 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const std::function<
     if (es.predicted_elements > o.max_growth * mesh.num_tets())
       size_scale = std::cbrt(es.predicted_elements / (o.max_growth * mesh.num_tets()));
     char line[256];
-    std::snprintf(line, sizeof line, "iteration %d: solved %ld dofs, eta %.4f; size map %.3g..%.3g (median %.3g), ~%.0f elements",
-                  k, ssum.dofs, est.eta, es.size_min, es.size_max, es.size_median, es.predicted_elements);
-    progress(line);
+    std::snprintf(line, sizeof line, "%seta %.4f (target %.4g); size map %.3g..%.3g, ~%.0f elements (%.1f s)",
+                  it.c_str(), est.eta, o.target_error, es.size_min * size_scale, es.size_max * size_scale,
+                  es.predicted_elements / std::pow(size_scale, 3), rec.t_estimate);
+    progress(line, false);
 
-    write_surface_vtp(*sp, used, o.out_dir + "/" + iter_name(k, "surface.vtp"));
-    write_volume_vtu(mesh, &sol, &est, units, o.out_dir + "/" + iter_name(k, "volume.vtu"));
+    write_surface_vtp(*sp, used, o.out_dir + "/" + iteration_file(k, "surface.vtp"));
+    write_radii(used, o.out_dir + "/" + iteration_file(k, "radii.txt"));
+    write_volume_vtu(mesh, &sol, &est, part.units, o.out_dir + "/" + iteration_file(k, "volume.vtu"));
 
-    // the next radii
-    t = std::chrono::steady_clock::now();
-    std::vector<double> scaled = est.target_size;
-    for (double& h : scaled) h *= size_scale;
-    const std::vector<double> target = target_radii(soup.points, mesh, scaled, o.kappa, r_min, r_max);
-    const std::vector<double> next = fit_radii(target, used, edges, fit, &rec.fit);
+    // the next size map. Above the target: this mesh's map; if eta went back up after going
+    // down, the finer of this map and the last (damping the back and forth of the mesh
+    // size). At or below the target (but not below half of it, a mesh finer than needed): the
+    // map this mesh was made with is kept, so that the mesh density and the radii targets
+    // stop moving and the radii settle.
+    const size_t n_done = sum.iterations.size();
+    if (n_done >= 2) {
+      const double e2 = sum.iterations[n_done - 2].eta, e1 = sum.iterations[n_done - 1].eta;
+      rec.eta_oscillation = e1 < e2 && rec.eta > 1.05 * e1;
+    }
+    std::vector<SizeSource> next_sizes;
+    if (rec.eta <= o.target_error && rec.eta >= 0.5 * o.target_error && !state.sizes.empty()) {
+      next_sizes = state.sizes;
+      rec.size_map_kept = true;
+    } else {
+      next_sizes.push_back(boundary_sizes(mesh, est.target_size, size_scale));
+      if (rec.eta_oscillation && !state.sizes.empty()) next_sizes.push_back(state.sizes.front());
+    }
+
+    // the next radii: fitted to kappa h, then applied with the dead band and holds
+    t = Clock::now();
+    progress(it + "fitting the radii", true);
+    std::vector<double> target = sizes_from(next_sizes, part.soup.points);
+    for (double& r : target) r = std::clamp(o.kappa * r, r_min, r_max);
+    const std::vector<double> fitted = fit_radii(target, used, part.edges, fit, &rec.fit);
+    write_surface_vtp(*tagged_original(st, part), used, o.out_dir + "/" + iteration_file(k, "zones.vtp"),
+                      {{"target_radius", &target}, {"fitted_radius", &fitted}});
+    RadiusUpdateSummary us;
+    std::vector<double> next = update_radii(used, fitted, uo, &state.update, &us);
+    rec.max_radius_change = us.max_change;
+    rec.max_radius_proposed = us.max_proposed;
+    rec.radii_grown = us.grown;
+    rec.radii_shrunk = us.shrunk;
+    rec.radii_reversed = us.reversed;
+    rec.radii_held = us.held;
     rec.t_fit = since(t);
-    for (size_t i = 0; i < next.size(); ++i)
-      rec.max_radius_change = std::max(rec.max_radius_change, std::abs(next[i] - used[i]) / used[i]);
+    if (rec.eta <= o.target_error && rec.size_map_kept && us.max_change > o.radius_tol) {
+      // the radii still move: do they still move the shape? If the next radii give the same
+      // simplified surface, the next iteration (same surface, same size map) would repeat
+      // this one exactly.
+      const auto tc = Clock::now();
+      auto ns = tagged_original(st, part);
+      SimplifyOptions so;
+      so.volume_tol = o.volume_tol;
+      so.threads = st.solver.threads;
+      simplify(ns.get(), next, so, backend.get());
+      rec.shape_settled = signature(*ns) == signature(*sp);
+      rec.t_simplify += since(tc);
+    }
+    progress(it + "radii: " + std::to_string(us.shrunk) + " shrink, " + std::to_string(us.grown) + " grow, " +
+                 std::to_string(us.held) + " held; largest change " + fmt("%.3f", us.max_change) + " (" +
+                 fmt("%.1f s", rec.t_fit) + ")",
+             false);
     rec.t_total = since(ti);
     sum.iterations.push_back(rec);
-    const bool done = rec.eta <= o.target_error && rec.max_radius_change <= o.radius_tol;
+    const bool done = rec.eta <= o.target_error && (rec.max_radius_change <= o.radius_tol || rec.shape_settled);
     if (done) {
       sum.converged = true;
-      sum.reason = "eta " + std::to_string(rec.eta) + " <= target and largest radius change " +
-                   std::to_string(rec.max_radius_change) + " <= " + std::to_string(o.radius_tol);
+      sum.reason = "converged at iteration " + std::to_string(k) + ": eta " + fmt("%.4f", rec.eta) + " <= target " +
+                   fmt("%.4g", o.target_error) + " and " +
+                   (rec.max_radius_change <= o.radius_tol
+                        ? "largest radius change " + fmt("%.3f", rec.max_radius_change) + " <= " + fmt("%.3g", o.radius_tol)
+                        : "the radii still move (largest change " + fmt("%.3f", rec.max_radius_change) +
+                              ") but no longer change the simplified surface");
     } else if (k == o.max_iterations) {
-      sum.reason = "iteration limit (" + std::to_string(k) + ") reached with eta " + std::to_string(rec.eta) +
-                   " (target " + std::to_string(o.target_error) + ") and largest radius change " +
-                   std::to_string(rec.max_radius_change);
+      sum.reason = "iteration limit (" + std::to_string(k) + ") reached with eta " + fmt("%.4f", rec.eta) +
+                   " (target " + fmt("%.4g", o.target_error) + ") and largest radius change " +
+                   fmt("%.3f", rec.max_radius_change) + " (tolerance " + fmt("%.3g", o.radius_tol) + ")";
     }
+    // the state first, then the report that names this iteration as complete
+    state.iterations_done = k;
+    state.radii = std::move(next);
+    state.sizes = std::move(next_sizes);
+    save_state(o.out_dir + "/" + iteration_file(k, "state.bin"), state);
     sum.seconds = since(t0);
-    write_outputs(o.out_dir, st, o, sum);
+    write_loop_outputs(o.out_dir, st, o, sum);
     if (done) break;
-    radii = next;
-    prev_mesh = std::move(mesh);
-    prev_size = est.target_size;
-    for (double& h : prev_size) h *= size_scale;
+  }
+  if (!sum.converged && sum.reason.empty()) {
+    // resumed from a run that had already stopped
+    const IterationRecord& r = sum.iterations.back();
+    sum.converged = r.eta <= o.target_error && (r.max_radius_change <= o.radius_tol || r.shape_settled);
+    sum.reason = (sum.converged ? "already converged at iteration " : "no iterations left after iteration ") +
+                 std::to_string(r.iteration) + " (eta " + fmt("%.4f", r.eta) + ")";
+  }
+
+  if (o.reference) {
+    // the original, un-simplified part meshed with the final size map
+    const auto t = Clock::now();
+    progress("reference: meshing the original surface with the final size map", true);
+    const std::unique_ptr<Surface> orig = tagged_original(st, part);
+    const fea::TriSurface tri = to_tri_surface(*orig, st.surface);
+    fea::MeshOptions mo = st.mesh;
+    mo.max_volume = 0;
+    mo.point_size = sizes_from(state.sizes, tri.points);
+    fea::TetMesh mesh;
+    try {
+      mesh = fea::mesh_surface(tri, mo, nullptr);
+    } catch (const Error& e) {
+      throw Error("loop", st.surface, "", -1, "reference: TetGen could not mesh the original surface: " + e.reason());
+    }
+    progress("reference: solving " + std::to_string(mesh.num_tets()) + " tets", true);
+    fea::SolveSummary ssum;
+    const fea::Solution sol = fea::solve(mesh, st.model, st.solver, &ssum);
+    fea::EstimateOptions eo = st.estimator;
+    eo.target_error = o.target_error;
+    const fea::Estimate est = fea::estimate_error(mesh, st.model.material, sol, eo, nullptr);
+    write_volume_vtu(mesh, &sol, &est, part.units, o.out_dir + "/reference_volume.vtu");
+    ReferenceRecord& f = sum.reference;
+    f.done = true;
+    f.faces = static_cast<long>(tri.faces.size());
+    f.tets = mesh.num_tets();
+    f.dofs = ssum.dofs;
+    f.compliance = 2 * ssum.strain_energy;
+    f.max_von_mises = ssum.max_von_mises;
+    f.eta = est.eta;
+    const IterationRecord& last = sum.iterations.back();
+    f.compliance_difference = (last.compliance - f.compliance) / f.compliance;
+    f.max_von_mises_difference = (last.max_von_mises - f.max_von_mises) / f.max_von_mises;
+    f.seconds = since(t);
+    progress("reference: " + std::to_string(f.dofs) + " DOFs; compliance differs by " +
+                 fmt("%+.2f%%", 100 * f.compliance_difference) + ", max von Mises by " +
+                 fmt("%+.2f%%", 100 * f.max_von_mises_difference) + " (" + fmt("%.1f s", f.seconds) + ")",
+             false);
+    sum.seconds = since(t0);
+    write_loop_outputs(o.out_dir, st, o, sum);
   }
   return sum;
 }

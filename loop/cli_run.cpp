@@ -17,7 +17,7 @@ namespace {
 struct RunArgs {
   std::string study, out;
   int max_iterations = 0;
-  bool quiet = false;
+  bool quiet = false, resume = false, reference = false;
 };
 
 int run(const RunArgs& a) {
@@ -32,6 +32,10 @@ int run(const RunArgs& a) {
   o.r_max = st.loop.r_max;
   o.volume_tol = st.loop.volume_tol;
   o.radius_tol = st.loop.radius_tol;
+  o.safety = st.loop.safety;
+  o.radius_growth = st.loop.radius_growth;
+  o.resume = a.resume;
+  o.reference = a.reference;
   o.fit.smoothness = st.loop.smoothness;
   o.fit.damping = st.loop.damping;
   o.fit.huber = st.loop.huber;
@@ -41,20 +45,26 @@ int run(const RunArgs& a) {
                   ? st.loop.out_dir
                   : (fs::path(a.study).parent_path() / (fs::path(a.study).stem().string() + "_run")).string();
   const bool tty = ::isatty(1);
-  auto progress = [&](const std::string& line) {
-    if (a.quiet) return;
-    if (tty) std::printf("\r\033[K%s", line.c_str());
+  // on a terminal, a running stage shows one live line that its result then replaces;
+  // otherwise only the results, one plain line each
+  auto progress = [&](const std::string& line, bool live) {
+    if (a.quiet || (live && !tty)) return;
+    if (tty) std::printf("\r\033[K%s%s", line.c_str(), live ? " ..." : "\n");
     else std::printf("%s\n", line.c_str());
     std::fflush(stdout);
   };
   const LoopSummary sum = run_loop(st, o, progress);
-  if (tty && !a.quiet) std::printf("\r\033[K");
   if (!a.quiet) {
     std::printf("iter   faces    tets     dofs     eta  max_vm       compliance  radius_change  time (s)\n");
     for (const auto& r : sum.iterations)
       std::printf("%4d  %6ld  %6ld  %7ld  %.4f  %-11.5g  %-10.6g  %13.3f  %.1f\n", r.iteration, r.faces, r.tets,
                   r.dofs, r.eta, r.max_von_mises, r.compliance, r.max_radius_change, r.t_total);
-    std::printf("%s: %s\noutput    %s (report.json, convergence.csv, surface.pvd, volume.pvd)\n",
+    if (sum.reference.done)
+      std::printf("reference (original surface, %ld DOFs): compliance %.6g (simplified differs by %+.2f%%), "
+                  "max von Mises %.5g (%+.2f%%)\n",
+                  sum.reference.dofs, sum.reference.compliance, 100 * sum.reference.compliance_difference,
+                  sum.reference.max_von_mises, 100 * sum.reference.max_von_mises_difference);
+    std::printf("%s: %s\noutput    %s (report.json, convergence.csv, convergence.svg, surface.pvd, volume.pvd)\n",
                 sum.converged ? "converged" : "not converged", sum.reason.c_str(), o.out_dir.c_str());
   }
   return sum.converged ? 0 : 3;
@@ -73,6 +83,12 @@ std::function<int()> add_run_command(CLI::App& app) {
   c->add_option("STUDY", a->study, "study file (.toml) with a [loop] table")->required();
   c->add_option("-o,--output-dir", a->out, "folder for the iterations' outputs (default: [loop] output_dir, or STUDY_run)");
   c->add_option("--max-iterations", a->max_iterations, "override [loop] max_iterations");
+  c->add_flag("--resume", a->resume,
+              "continue the run in the output folder from its last complete iteration (the study and\n"
+              "its surface must be unchanged; --max-iterations may raise the limit)");
+  c->add_flag("--reference", a->reference,
+              "afterwards, also mesh and solve the original (un-simplified) surface with the final\n"
+              "size map and report how much compliance and max von Mises differ");
   c->add_flag("--quiet", a->quiet, "print nothing on success");
   return [a] { return run(*a); };
 }

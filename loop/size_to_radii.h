@@ -1,8 +1,9 @@
 // size_to_radii.h: the FE size map turned into target error-zone radii. For original vertex i
 //   t_i = kappa * h(x_i), clamped to [r_min, r_max],
-// with h the target size at the boundary node of the tet mesh nearest to x_i. A detail smaller
-// than the elements the analysis needs there has no effect on the answer, and may go; kappa
-// says how much smaller than an element a detail must be to go (docs/loop.md).
+// with h the target size interpolated at the point of the tet mesh's boundary nearest to x_i
+// (the nearest boundary face, linear in its corner values). A detail smaller than the
+// elements the analysis needs there has no effect on the answer, and may go; kappa says how
+// much smaller than an element a detail must be to go (docs/loop.md).
 #pragma once
 
 #include <array>
@@ -15,8 +16,8 @@ namespace feaprep {
 std::vector<double> target_radii(const std::vector<std::array<double, 3>>& original_points, const fea::TetMesh& mesh,
                                  const std::vector<double>& node_size, double kappa, double r_min, double r_max);
 
-// The size at the boundary node nearest to each of `points` (the same search), e.g. to give
-// the next simplified surface's points their sizes.
+// node_size (one value per mesh node) interpolated at the boundary point nearest to each of
+// `points` (the same search), e.g. to give the next simplified surface's points their sizes.
 std::vector<double> sizes_at(const std::vector<std::array<double, 3>>& points, const fea::TetMesh& mesh,
                              const std::vector<double>& node_size);
 

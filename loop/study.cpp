@@ -289,7 +289,8 @@ Study read_study(const std::string& path) {
   }
   if (const toml::table* t = sub_table(root, "loop", path)) {
     Section s(*t, "[loop]", path, {"target_error", "max_iterations", "zone", "kappa", "r_min", "r_max", "volume_tol",
-                                   "radius_tol", "smoothness", "damping", "huber", "output_dir"});
+                                   "radius_tol", "safety", "radius_growth", "smoothness", "damping", "huber",
+                                   "output_dir"});
     Study::Loop& l = st.loop;
     l.target_error = s.number("target_error", l.target_error);
     l.max_iterations = static_cast<int>(s.integer("max_iterations", l.max_iterations));
@@ -314,6 +315,10 @@ Study read_study(const std::string& path) {
     l.r_max = s.number("r_max", 0);
     l.volume_tol = s.number("volume_tol", l.volume_tol);
     l.radius_tol = s.number("radius_tol", l.radius_tol);
+    l.safety = s.number("safety", l.safety);
+    if (!(l.safety > 0 && l.safety <= 1)) s.fail_here("[loop] safety must be in (0, 1]");
+    l.radius_growth = s.number("radius_growth", l.radius_growth);
+    if (!(l.radius_growth >= 1)) s.fail_here("[loop] radius_growth must be >= 1");
     l.smoothness = s.number("smoothness", l.smoothness);
     l.damping = s.number("damping", l.damping);
     l.huber = s.number("huber", l.huber);

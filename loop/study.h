@@ -30,7 +30,8 @@ struct Study {
   double exact_strain_energy = 0;   // [estimate] exact_strain_energy (0: unknown)
   // [loop] (feaprep run); kept as plain values so that study.h does not depend on the loop
   struct Loop {
-    double target_error = 0.05, zone = 0.013, kappa = 0.5, r_min = 0, r_max = 0, volume_tol = 0.001, radius_tol = 0.1;
+    double target_error = 0.05, zone = 0.013, kappa = 0.15, r_min = 0, r_max = 0, volume_tol = 0.001, radius_tol = 0.25;
+    double safety = 0.8, radius_growth = 2.0;
     bool zone_relative = true;
     int max_iterations = 8;
     double smoothness = 1.0, damping = 0.25, huber = 0.7;

@@ -7,6 +7,7 @@
 #include <vtkFieldData.h>
 #include <vtkIntArray.h>
 #include <vtkNew.h>
+#include <vtkSmartPointer.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
@@ -25,7 +26,8 @@
 
 namespace feaprep {
 
-void write_surface_vtp(const Surface& s, const std::vector<double>& radii, const std::string& path) {
+void write_surface_vtp(const Surface& s, const std::vector<double>& radii, const std::string& path,
+                       const std::vector<VertexArray>& extra) {
   const Mesh& m = s.mesh;
   vtkNew<vtkPoints> points;
   points->SetDataTypeToDouble();
@@ -40,6 +42,16 @@ void write_surface_vtp(const Surface& s, const std::vector<double>& radii, const
     const int ov = m.property(s.original_vertex, v);
     original_vertex->InsertNextValue(ov);
     radius->InsertNextValue(ov < static_cast<int>(radii.size()) ? radii[ov] : 0.0);
+  }
+  std::vector<vtkSmartPointer<vtkDoubleArray>> extras;
+  for (const VertexArray& e : extra) {
+    auto a = vtkSmartPointer<vtkDoubleArray>::New();
+    a->SetName(e.name.c_str());
+    for (auto v : m.vertices()) {
+      const int ov = m.property(s.original_vertex, v);
+      a->InsertNextValue(ov < static_cast<int>(e.values->size()) ? (*e.values)[ov] : 0.0);
+    }
+    extras.push_back(a);
   }
   vtkNew<vtkCellArray> triangles;
   vtkNew<vtkIntArray> region, original_face;
@@ -58,6 +70,7 @@ void write_surface_vtp(const Surface& s, const std::vector<double>& radii, const
   poly->SetPolys(triangles);
   poly->GetPointData()->AddArray(radius);
   poly->GetPointData()->AddArray(original_vertex);
+  for (auto& a : extras) poly->GetPointData()->AddArray(a);
   poly->GetCellData()->AddArray(region);
   poly->GetCellData()->AddArray(original_face);
   vtkNew<vtkStringArray> names;

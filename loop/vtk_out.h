@@ -23,8 +23,15 @@
 
 namespace feaprep {
 
-// radii: per original vertex (indexed by original_vertex).
-void write_surface_vtp(const Surface& s, const std::vector<double>& radii, const std::string& path);
+// A point array given per original vertex, e.g. the loop's target radii.
+struct VertexArray {
+  std::string name;
+  const std::vector<double>* values;
+};
+
+// radii and extra: per original vertex (indexed by original_vertex).
+void write_surface_vtp(const Surface& s, const std::vector<double>& radii, const std::string& path,
+                       const std::vector<VertexArray>& extra = {});
 
 // solution and estimate may be null (a mesh only; no error estimate). units: e.g.
 // "length mm, force N, stress N/mm^2". With an estimate: point data recovered_stress (6),

@@ -8,6 +8,12 @@
 
 namespace feaprep {
 
+// A region outline counts as straight at a vertex where it turns by less than about 1.4e-5
+// radians (cos = 1 - 1e-10: straight up to rounding, as along a CAD edge); only there may the
+// vertex slide along it. (With a 1 degree allowance the slivers cut off at every slide
+// already changed a region's area by 1e-4 on the bracket.)
+constexpr double kStraightOutline = 1 - 1e-10;
+
 int ring_halfedges(const Mesh& m, Mesh::VertexHandle v, Mesh::HalfedgeHandle* out, int max) {
   Mesh::HalfedgeHandle start = m.halfedge_handle(v);
   if (m.is_boundary(start)) {
@@ -75,7 +81,14 @@ void survey_vertices(const Surface& s, const std::vector<int>& vertices, const s
     } else if (transitions == 0) {
       allowed = n >= 32 ? 0xffffffffu : (1u << n) - 1u;
     } else if (transitions == 2) {
-      allowed = region_edges;  // along the region boundary only
+      // along the region boundary only, and only where it runs straight through v: at a
+      // corner (or a bend) of the outline either collapse would cut the region's outline,
+      // changing its area and the loads and supports put on it
+      int e[2], ne = 0;
+      for (int k = 0; k < n && ne < 2; ++k)
+        if (region_edges & (1u << k)) e[ne++] = k;
+      const OpenMesh::Vec3d d0 = u[e[0]] - pv, d1 = u[e[1]] - pv;
+      if ((d0 | d1) <= -kStraightOutline * d0.norm() * d1.norm()) allowed = region_edges;
     }
     out->curvature[i] = curv;
     out->allowed[i] = allowed;

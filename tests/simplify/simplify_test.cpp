@@ -49,6 +49,18 @@ std::map<int, std::set<int>> region_boundary(const Surface& s) {
   return out;
 }
 
+// Area of each region's faces.
+std::map<int, double> region_area(const Surface& s) {
+  std::map<int, double> out;
+  for (auto f : s.mesh.faces()) {
+    OpenMesh::Vec3d p[3];
+    int k = 0;
+    for (auto v : s.mesh.fv_range(f)) p[k++] = s.mesh.point(v);
+    out[s.mesh.property(s.region, f)] += 0.5 * ((p[1] - p[0]) % (p[2] - p[0])).norm();
+  }
+  return out;
+}
+
 // Original ids of the vertices touching each region.
 std::map<int, std::set<int>> region_vertices(const Surface& s) {
   std::map<int, std::set<int>> out;
@@ -97,7 +109,9 @@ TEST_P(RegionsSurvive, OnPart) {
   for (size_t r = 1; r < counts.size(); ++r) EXPECT_GT(counts[r], 0);
   const auto boundary_in = region_boundary(l.s);
   const auto vertices_in = region_vertices(l.s);
+  const auto area_in = region_area(l.s);
   const SimplifySummary sum = run_simplify(&l, o);
+  const auto area_out = region_area(l.s);
   EXPECT_LT(sum.faces_out, sum.faces_in / 5);
   const auto boundary_out = region_boundary(l.s);
   const auto vertices_out = region_vertices(l.s);
@@ -109,6 +123,12 @@ TEST_P(RegionsSurvive, OnPart) {
       }
     }
     for (int v : vertices_out.at(r)) EXPECT_TRUE(vertices_in.at(r).count(v)) << "region " << r << " vertex " << v;
+    // a flat region keeps its outline, so its area: collapses along it happen only where it
+    // runs straight (a cut corner would change the load or support put on it)
+    const std::string& spec = rc.regions[r - 1];
+    if (spec.find("=plane:") != std::string::npos || spec.find("=box:") != std::string::npos) {
+      EXPECT_NEAR(area_out.at(r), area_in.at(r), 1e-6 * area_in.at(r)) << "region " << l.s.region_names[r];
+    }
   }
 }
 
