@@ -18,6 +18,7 @@
 #include "loop/loop_report.h"
 #include "loop/loop_state.h"
 #include "loop/part_surface.h"
+#include "loop/quantities.h"
 #include "loop/radii_update.h"
 #include "loop/size_to_radii.h"
 #include "loop/vtk_out.h"
@@ -46,6 +47,7 @@ struct Part {
   TriangleSoup soup;
   double diag = 0, r_min = 0, r_max = 0;
   std::vector<std::pair<int, int>> edges;  // of the original mesh
+  std::vector<double> curvature;           // across smooth edges (empty: no curvature cap)
   std::string units;
 };
 
@@ -137,6 +139,7 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
       for (int k = 0; k < 3; ++k) edge_set.insert(std::minmax(f[k], f[(k + 1) % 3]));
     part.edges.assign(edge_set.begin(), edge_set.end());
   }
+  if (o.curvature_cap) part.curvature = smooth_curvature(part.soup.points, part.soup.faces);
   part.units = "length " + st.length_unit + ", force " + st.force_unit + ", stress " + st.force_unit + "/" +
                st.length_unit + "^2";
   auto backend = kernels::make_cpu_backend(st.solver.threads);
@@ -247,6 +250,7 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
     rec.dofs = ssum.dofs;
     rec.max_von_mises = ssum.max_von_mises;
     rec.compliance = 2 * ssum.strain_energy;
+    rec.max_von_mises_off_supports = max_von_mises_off_supports(mesh, st.model, sol);
     progress(it + "solved " + std::to_string(ssum.dofs) + " DOFs (" + fmt("%.1f s", rec.t_solve) + ")", false);
     t = Clock::now();
     progress(it + "estimating the error", true);
@@ -278,7 +282,7 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
     const size_t n_done = sum.iterations.size();
     if (n_done >= 2) {
       const double e2 = sum.iterations[n_done - 2].eta, e1 = sum.iterations[n_done - 1].eta;
-      rec.eta_oscillation = e1 < e2 && rec.eta > 1.05 * e1;
+      rec.eta_oscillation = e1 < e2 && rec.eta > 1.05 * e1 && rec.eta > o.target_error;
     }
     std::vector<SizeSource> next_sizes;
     if (rec.eta <= o.target_error && rec.eta >= 0.5 * o.target_error && !state.sizes.empty()) {
@@ -292,8 +296,8 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
     // the next radii: fitted to kappa h, then applied with the dead band and holds
     t = Clock::now();
     progress(it + "fitting the radii", true);
-    std::vector<double> target = sizes_from(next_sizes, part.soup.points);
-    for (double& r : target) r = std::clamp(o.kappa * r, r_min, r_max);
+    const std::vector<double> target =
+        target_radii(sizes_from(next_sizes, part.soup.points), part.curvature, o.kappa, r_min, r_max);
     const std::vector<double> fitted = fit_radii(target, used, part.edges, fit, &rec.fit);
     write_surface_vtp(*tagged_original(st, part), used, o.out_dir + "/" + iteration_file(k, "zones.vtp"),
                       {{"target_radius", &target}, {"fitted_radius", &fitted}});
@@ -385,14 +389,18 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
     f.dofs = ssum.dofs;
     f.compliance = 2 * ssum.strain_energy;
     f.max_von_mises = ssum.max_von_mises;
+    f.max_von_mises_off_supports = max_von_mises_off_supports(mesh, st.model, sol);
     f.eta = est.eta;
     const IterationRecord& last = sum.iterations.back();
     f.compliance_difference = (last.compliance - f.compliance) / f.compliance;
     f.max_von_mises_difference = (last.max_von_mises - f.max_von_mises) / f.max_von_mises;
+    f.max_von_mises_off_supports_difference =
+        (last.max_von_mises_off_supports - f.max_von_mises_off_supports) / f.max_von_mises_off_supports;
     f.seconds = since(t);
     progress("reference: " + std::to_string(f.dofs) + " DOFs; compliance differs by " +
                  fmt("%+.2f%%", 100 * f.compliance_difference) + ", max von Mises by " +
-                 fmt("%+.2f%%", 100 * f.max_von_mises_difference) + " (" + fmt("%.1f s", f.seconds) + ")",
+                 fmt("%+.2f%%", 100 * f.max_von_mises_difference) + " (away from the supports " +
+                 fmt("%+.2f%%", 100 * f.max_von_mises_off_supports_difference) + "; " + fmt("%.1f s", f.seconds) + ")",
              false);
     sum.seconds = since(t0);
     write_loop_outputs(o.out_dir, st, o, sum);

@@ -24,6 +24,7 @@ struct LoopOptions {
   double zone = 0.013;         // first iteration's radius: a length, or (zone_relative) a
   bool zone_relative = true;   //   fraction of the bounding-box diagonal
   double kappa = 0.15;         // target radius = kappa * element size there
+  bool curvature_cap = true;   // and at most h^2 c / 8 on curved faces (size_to_radii.h)
   double r_min = 0, r_max = 0; // radius bounds; 0: 0.05% and 5% of the bounding-box diagonal
   double volume_tol = 0.001;   // net volume change allowed per simplification (of the enclosed volume)
   double radius_tol = 0.25;    // convergence: largest relative radius change (also the dead band)
@@ -42,11 +43,13 @@ struct IterationRecord {
   int iteration = 0;
   long faces = 0, tets = 0, dofs = 0;
   double eta = 0, max_von_mises = 0, compliance = 0, volume_change = 0, max_zone_use = 0;
+  double max_von_mises_off_supports = 0;  // quantities.h: the peak away from the singular supports
   double max_radius_change = 0;    // of the radii this iteration produced, relative (applied)
   double max_radius_proposed = 0;  // what the fit asked for, before the dead band and holds
   double radius_min = 0, radius_max = 0;  // of the radii this iteration used
   long radii_grown = 0, radii_shrunk = 0, radii_reversed = 0, radii_held = 0;
-  bool eta_oscillation = false;    // eta went back up: the next size map is the finer of two
+  bool eta_oscillation = false;    // eta went back up above the target after going down: the
+                                   //   next size map is the finer of two
   bool size_map_kept = false;      // eta <= target: the next mesh uses this mesh's size map
   bool shape_settled = false;      // the next radii give the same simplified surface
   int tetgen_retries = 0;
@@ -59,9 +62,10 @@ struct IterationRecord {
 struct ReferenceRecord {
   bool done = false;
   long faces = 0, tets = 0, dofs = 0;
-  double compliance = 0, max_von_mises = 0, eta = 0;
+  double compliance = 0, max_von_mises = 0, max_von_mises_off_supports = 0, eta = 0;
   double compliance_difference = 0;     // (simplified - original) / original, of the last iteration
   double max_von_mises_difference = 0;  // likewise
+  double max_von_mises_off_supports_difference = 0;
   double seconds = 0;
 };
 

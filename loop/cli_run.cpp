@@ -55,15 +55,17 @@ int run(const RunArgs& a) {
   };
   const LoopSummary sum = run_loop(st, o, progress);
   if (!a.quiet) {
-    std::printf("iter   faces    tets     dofs     eta  max_vm       compliance  radius_change  time (s)\n");
+    std::printf("iter   faces    tets     dofs     eta  max_vm       vm_off_supp  compliance  radius_change  time (s)\n");
     for (const auto& r : sum.iterations)
-      std::printf("%4d  %6ld  %6ld  %7ld  %.4f  %-11.5g  %-10.6g  %13.3f  %.1f\n", r.iteration, r.faces, r.tets,
-                  r.dofs, r.eta, r.max_von_mises, r.compliance, r.max_radius_change, r.t_total);
+      std::printf("%4d  %6ld  %6ld  %7ld  %.4f  %-11.5g  %-11.5g  %-10.6g  %13.3f  %.1f\n", r.iteration, r.faces,
+                  r.tets, r.dofs, r.eta, r.max_von_mises, r.max_von_mises_off_supports, r.compliance,
+                  r.max_radius_change, r.t_total);
     if (sum.reference.done)
       std::printf("reference (original surface, %ld DOFs): compliance %.6g (simplified differs by %+.2f%%), "
-                  "max von Mises %.5g (%+.2f%%)\n",
+                  "max von Mises %.5g (%+.2f%%), away from the supports %.5g (%+.2f%%)\n",
                   sum.reference.dofs, sum.reference.compliance, 100 * sum.reference.compliance_difference,
-                  sum.reference.max_von_mises, 100 * sum.reference.max_von_mises_difference);
+                  sum.reference.max_von_mises, 100 * sum.reference.max_von_mises_difference,
+                  sum.reference.max_von_mises_off_supports, 100 * sum.reference.max_von_mises_off_supports_difference);
     std::printf("%s: %s\noutput    %s (report.json, convergence.csv, convergence.svg, surface.pvd, volume.pvd)\n",
                 sum.converged ? "converged" : "not converged", sum.reason.c_str(), o.out_dir.c_str());
   }

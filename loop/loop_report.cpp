@@ -29,7 +29,8 @@ void write_text(const std::string& path, const std::string& text) {
 
 json to_json(const IterationRecord& r) {
   return {{"iteration", r.iteration}, {"faces", r.faces}, {"tets", r.tets}, {"dofs", r.dofs}, {"eta", r.eta},
-          {"max_von_mises", r.max_von_mises}, {"compliance", r.compliance}, {"volume_change", r.volume_change},
+          {"max_von_mises", r.max_von_mises}, {"max_von_mises_off_supports", r.max_von_mises_off_supports},
+          {"compliance", r.compliance}, {"volume_change", r.volume_change},
           {"max_zone_use", r.max_zone_use}, {"max_radius_change", r.max_radius_change},
           {"max_radius_proposed", r.max_radius_proposed}, {"radius_min", r.radius_min},
           {"radius_max", r.radius_max},
@@ -53,6 +54,7 @@ IterationRecord from_json(const json& j) {
   r.dofs = j.at("dofs");
   r.eta = j.at("eta");
   r.max_von_mises = j.at("max_von_mises");
+  r.max_von_mises_off_supports = j.at("max_von_mises_off_supports");
   r.compliance = j.at("compliance");
   r.volume_change = j.at("volume_change");
   r.max_zone_use = j.at("max_zone_use");
@@ -151,7 +153,7 @@ std::string iteration_file(int k, const char* what) {
 
 void write_loop_outputs(const std::string& dir, const Study& st, const LoopOptions& o, const LoopSummary& sum) {
   std::string csv =
-      "iteration,faces,tets,dofs,eta,max_von_mises,compliance,volume_change,max_zone_use,max_radius_change,"
+      "iteration,faces,tets,dofs,eta,max_von_mises,max_von_mises_off_supports,compliance,volume_change,max_zone_use,max_radius_change,"
       "max_radius_proposed,radius_min,radius_max,radii_reversed,radii_held,eta_oscillation,tetgen_retries,"
       "t_simplify,t_mesh,t_solve,t_estimate,t_fit,t_total\n";
   json iters = json::array();
@@ -159,8 +161,9 @@ void write_loop_outputs(const std::string& dir, const Study& st, const LoopOptio
   for (const IterationRecord& r : sum.iterations) {
     char line[640];
     std::snprintf(line, sizeof line,
-                  "%d,%ld,%ld,%ld,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%ld,%ld,%d,%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n",
-                  r.iteration, r.faces, r.tets, r.dofs, r.eta, r.max_von_mises, r.compliance, r.volume_change,
+                  "%d,%ld,%ld,%ld,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%ld,%ld,%d,%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n",
+                  r.iteration, r.faces, r.tets, r.dofs, r.eta, r.max_von_mises, r.max_von_mises_off_supports,
+                  r.compliance, r.volume_change,
                   r.max_zone_use, r.max_radius_change, r.max_radius_proposed, r.radius_min, r.radius_max,
                   r.radii_reversed, r.radii_held, r.eta_oscillation ? 1 : 0, r.tetgen_retries, r.t_simplify, r.t_mesh,
                   r.t_solve, r.t_estimate, r.t_fit, r.t_total);
@@ -193,9 +196,12 @@ void write_loop_outputs(const std::string& dir, const Study& st, const LoopOptio
   if (sum.reference.done) {
     const ReferenceRecord& f = sum.reference;
     report["reference"] = {{"faces", f.faces}, {"tets", f.tets}, {"dofs", f.dofs}, {"compliance", f.compliance},
-                           {"max_von_mises", f.max_von_mises}, {"eta", f.eta},
+                           {"max_von_mises", f.max_von_mises},
+                           {"max_von_mises_off_supports", f.max_von_mises_off_supports}, {"eta", f.eta},
                            {"compliance_difference", f.compliance_difference},
-                           {"max_von_mises_difference", f.max_von_mises_difference}, {"seconds", f.seconds},
+                           {"max_von_mises_difference", f.max_von_mises_difference},
+                           {"max_von_mises_off_supports_difference", f.max_von_mises_off_supports_difference},
+                           {"seconds", f.seconds},
                            {"volume", "reference_volume.vtu"}};
   }
   write_text(dir + "/report.json", report.dump(2) + "\n");

@@ -117,10 +117,47 @@ std::vector<double> sizes_at(const std::vector<V3>& points, const fea::TetMesh& 
   return out;
 }
 
-std::vector<double> target_radii(const std::vector<V3>& original_points, const fea::TetMesh& m,
-                                 const std::vector<double>& node_size, double kappa, double r_min, double r_max) {
-  std::vector<double> t = sizes_at(original_points, m, node_size);
-  for (double& r : t) r = std::clamp(kappa * r, r_min, r_max);
+std::vector<double> smooth_curvature(const std::vector<V3>& pts, const std::vector<std::array<int, 3>>& faces,
+                                     double feature_angle_deg) {
+  std::vector<V3> normal(faces.size()), centroid(faces.size());
+  for (size_t f = 0; f < faces.size(); ++f) {
+    const V3 &a = pts[faces[f][0]], &b = pts[faces[f][1]], &c = pts[faces[f][2]];
+    const V3 u = sub(b, a), v = sub(c, a);
+    V3 n{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+    const double l = std::sqrt(dot(n, n));
+    for (int k = 0; k < 3; ++k) n[k] = l > 0 ? n[k] / l : 0, centroid[f][k] = (a[k] + b[k] + c[k]) / 3;
+    normal[f] = n;
+  }
+  std::unordered_map<long long, int> first;  // edge -> first face seen
+  std::vector<double> curv(pts.size(), 0);
+  const double cos_feature = std::cos(feature_angle_deg * M_PI / 180);
+  for (size_t f = 0; f < faces.size(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = faces[f][k], b = faces[f][(k + 1) % 3];
+      const long long key = static_cast<long long>(std::min(a, b)) * static_cast<long long>(pts.size()) + std::max(a, b);
+      auto [it, fresh] = first.emplace(key, static_cast<int>(f));
+      if (fresh) continue;
+      const int g = it->second;
+      const double c = std::clamp(dot(normal[f], normal[g]), -1.0, 1.0);
+      if (c < cos_feature) continue;  // a sharp edge
+      const V3 d = sub(centroid[f], centroid[g]);
+      const double dist = std::sqrt(dot(d, d));
+      if (!(dist > 0)) continue;
+      const double k_e = std::acos(c) / dist;
+      curv[a] = std::max(curv[a], k_e);
+      curv[b] = std::max(curv[b], k_e);
+    }
+  return curv;
+}
+
+std::vector<double> target_radii(const std::vector<double>& size, const std::vector<double>& curvature, double kappa,
+                                 double r_min, double r_max) {
+  std::vector<double> t(size.size());
+  for (size_t i = 0; i < size.size(); ++i) {
+    double r = kappa * size[i];
+    if (!curvature.empty() && curvature[i] > 0) r = std::min(r, size[i] * size[i] * curvature[i] / 8);
+    t[i] = std::clamp(r, r_min, r_max);
+  }
   return t;
 }
 

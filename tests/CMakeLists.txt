@@ -97,3 +97,13 @@ target_link_libraries(cli_solve_tests PRIVATE GTest::gtest_main nlohmann_json::n
 target_compile_definitions(cli_solve_tests PRIVATE FEAPREP_EXE="$<TARGET_FILE:feaprep>")
 add_dependencies(cli_solve_tests feaprep)
 gtest_discover_tests(cli_solve_tests PROPERTIES LABELS regression TIMEOUT 300)
+
+# feaprep run on the bundled examples: convergence, radii, --reference, --resume after a kill.
+add_executable(loop_examples_tests loop/loop_examples_test.cpp)
+target_include_directories(loop_examples_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(loop_examples_tests PRIVATE feaprep_simplify GTest::gtest_main nlohmann_json::nlohmann_json
+                      VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
+target_compile_definitions(loop_examples_tests PRIVATE FEAPREP_EXE="$<TARGET_FILE:feaprep>"
+                           FEAPREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(loop_examples_tests feaprep)
+gtest_discover_tests(loop_examples_tests PROPERTIES LABELS regression TIMEOUT 900)
