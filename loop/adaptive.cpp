@@ -298,7 +298,11 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
     progress(it + "fitting the radii", true);
     const std::vector<double> target =
         target_radii(sizes_from(next_sizes, part.soup.points), part.curvature, o.kappa, r_min, r_max);
-    const std::vector<double> fitted = fit_radii(target, used, part.edges, fit, &rec.fit);
+    // with the size map kept the targets no longer move, and nothing is left to damp: the fit
+    // goes straight to them
+    RadiusFitOptions fo = fit;
+    if (rec.size_map_kept) fo.damping = 0;
+    const std::vector<double> fitted = fit_radii(target, used, part.edges, fo, &rec.fit);
     write_surface_vtp(*tagged_original(st, part), used, o.out_dir + "/" + iteration_file(k, "zones.vtp"),
                       {{"target_radius", &target}, {"fitted_radius", &fitted}});
     RadiusUpdateSummary us;

@@ -119,14 +119,16 @@ std::vector<double> sizes_at(const std::vector<V3>& points, const fea::TetMesh& 
 
 std::vector<double> smooth_curvature(const std::vector<V3>& pts, const std::vector<std::array<int, 3>>& faces,
                                      double feature_angle_deg) {
-  std::vector<V3> normal(faces.size()), centroid(faces.size());
+  std::vector<V3> normal(faces.size());
+  std::vector<double> area2(faces.size());  // twice the area
   for (size_t f = 0; f < faces.size(); ++f) {
     const V3 &a = pts[faces[f][0]], &b = pts[faces[f][1]], &c = pts[faces[f][2]];
     const V3 u = sub(b, a), v = sub(c, a);
     V3 n{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
     const double l = std::sqrt(dot(n, n));
-    for (int k = 0; k < 3; ++k) n[k] = l > 0 ? n[k] / l : 0, centroid[f][k] = (a[k] + b[k] + c[k]) / 3;
+    for (int k = 0; k < 3; ++k) n[k] = l > 0 ? n[k] / l : 0;
     normal[f] = n;
+    area2[f] = l;
   }
   std::unordered_map<long long, int> first;  // edge -> first face seen
   std::vector<double> curv(pts.size(), 0);
@@ -140,10 +142,13 @@ std::vector<double> smooth_curvature(const std::vector<V3>& pts, const std::vect
       const int g = it->second;
       const double c = std::clamp(dot(normal[f], normal[g]), -1.0, 1.0);
       if (c < cos_feature) continue;  // a sharp edge
-      const V3 d = sub(centroid[f], centroid[g]);
-      const double dist = std::sqrt(dot(d, d));
-      if (!(dist > 0)) continue;
-      const double k_e = std::acos(c) / dist;
+      // two facets of widths w_f, w_g (their heights over the edge) that meet at angle theta
+      // are chords of a circle of radius (w_f + w_g) / (2 theta): exact on a cylinder
+      const V3 e = sub(pts[b], pts[a]);
+      const double len = std::sqrt(dot(e, e));
+      const double w = (area2[f] + area2[g]) / len;
+      if (!(w > 0)) continue;
+      const double k_e = 2 * std::acos(c) / w;
       curv[a] = std::max(curv[a], k_e);
       curv[b] = std::max(curv[b], k_e);
     }

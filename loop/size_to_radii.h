@@ -19,8 +19,9 @@
 namespace feaprep {
 
 // The curvature of a triangle surface across its smooth edges, per vertex: the largest, over
-// the vertex's edges whose faces meet at less than feature_angle_deg, of the angle between
-// the two face normals divided by the distance between the face centroids. Sharp (feature)
+// the vertex's edges whose faces meet at less than feature_angle_deg, of 2 theta / (w_1 + w_2),
+// theta the angle between the face normals and w the faces' heights over the edge (the
+// curvature of the circle of which the two faces are chords). Sharp (feature)
 // edges do not count: a straight sharp edge is not curved, whatever the radius.
 std::vector<double> smooth_curvature(const std::vector<std::array<double, 3>>& points,
                                      const std::vector<std::array<int, 3>>& faces, double feature_angle_deg = 30);

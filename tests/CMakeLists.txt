@@ -107,3 +107,9 @@ target_compile_definitions(loop_examples_tests PRIVATE FEAPREP_EXE="$<TARGET_FIL
                            FEAPREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(loop_examples_tests feaprep)
 gtest_discover_tests(loop_examples_tests PROPERTIES LABELS regression TIMEOUT 900)
+
+# The pieces of the adaptive loop (loop/): radius update, size map lookup, curvature, fit, state.
+add_executable(loop_parts_tests loop/loop_parts_test.cpp)
+target_include_directories(loop_parts_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(loop_parts_tests PRIVATE feaprep_loop GTest::gtest_main)
+gtest_discover_tests(loop_parts_tests PROPERTIES LABELS unit TIMEOUT 120)
