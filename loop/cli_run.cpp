@@ -33,6 +33,7 @@ int run(const RunArgs& a) {
   o.volume_tol = st.loop.volume_tol;
   o.radius_tol = st.loop.radius_tol;
   o.safety = st.loop.safety;
+  o.curvature_cap = st.loop.curvature_cap;
   o.radius_growth = st.loop.radius_growth;
   o.resume = a.resume;
   o.reference = a.reference;

@@ -54,6 +54,12 @@ class Section {
     if (auto v = n->value_exact<int64_t>()) return static_cast<long>(*v);
     fail(*n, name_ + "." + key + " must be an integer");
   }
+  bool boolean(const std::string& key, bool fallback) const {
+    const toml::node* n = t_.get(key);
+    if (!n) return fallback;
+    if (auto v = n->value_exact<bool>()) return *v;
+    fail(*n, name_ + "." + key + " must be true or false");
+  }
   std::string string(const std::string& key, const std::string& fallback) const {
     const toml::node* n = t_.get(key);
     if (!n) return fallback;
@@ -289,7 +295,7 @@ Study read_study(const std::string& path) {
   }
   if (const toml::table* t = sub_table(root, "loop", path)) {
     Section s(*t, "[loop]", path, {"target_error", "max_iterations", "zone", "kappa", "r_min", "r_max", "volume_tol",
-                                   "radius_tol", "safety", "radius_growth", "smoothness", "damping", "huber",
+                                   "radius_tol", "safety", "radius_growth", "curvature_cap", "smoothness", "damping", "huber",
                                    "output_dir"});
     Study::Loop& l = st.loop;
     l.target_error = s.number("target_error", l.target_error);
@@ -315,6 +321,7 @@ Study read_study(const std::string& path) {
     l.r_max = s.number("r_max", 0);
     l.volume_tol = s.number("volume_tol", l.volume_tol);
     l.radius_tol = s.number("radius_tol", l.radius_tol);
+    l.curvature_cap = s.boolean("curvature_cap", l.curvature_cap);
     l.safety = s.number("safety", l.safety);
     if (!(l.safety > 0 && l.safety <= 1)) s.fail_here("[loop] safety must be in (0, 1]");
     l.radius_growth = s.number("radius_growth", l.radius_growth);

@@ -212,7 +212,11 @@ INSTANTIATE_TEST_SUITE_P(
         BadStudy{"Underconstrained", "[[fixed]]\nregion = \"root\"", "[[fixed]]\nregion = \"root\"\ncomponents = [\"x\"]",
                  "rigid-body motion(s) free"},
         BadStudy{"BadOrder", "order = 2", "order = 3", "order must be 1 or 2"},
-        BadStudy{"BadTargetError", "[mesh]", "[estimate]\ntarget_error = 1.5\n\n[mesh]", "target_error must be in (0, 1)"}),
+        BadStudy{"BadTargetError", "[mesh]", "[estimate]\ntarget_error = 1.5\n\n[mesh]", "target_error must be in (0, 1)"},
+        BadStudy{"LoopCurvatureCapNotABoolean", "[mesh]", "[loop]\ncurvature_cap = 1\n\n[mesh]",
+                 "[loop].curvature_cap must be true or false"},
+        BadStudy{"LoopSafetyOutOfRange", "[mesh]", "[loop]\nsafety = 1.5\n\n[mesh]", "[loop] safety must be in (0, 1]"},
+        BadStudy{"LoopUnknownKey", "[mesh]", "[loop]\nkapa = 0.2\n\n[mesh]", "kapa"}),
     [](const auto& info) { return std::string(info.param.name); });
 
 }  // namespace
