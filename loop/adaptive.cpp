@@ -5,6 +5,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <set>
@@ -172,6 +174,13 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
                        std::clamp(o.zone_relative ? o.zone * part.diag : o.zone, r_min, r_max));
   }
 
+  // fault injection for the tests: FEAPREP_FAULT_TETGEN=N[@K] makes N meshing attempts fail,
+  // from iteration K (default 1) on, as if TetGen had refused the surface
+  long tetgen_faults = 0, fault_from = 1;
+  if (const char* f = std::getenv("FEAPREP_FAULT_TETGEN")) {
+    tetgen_faults = std::atol(f);
+    if (const char* at = std::strchr(f, '@')) fault_from = std::atol(at + 1);
+  }
   bool finished = false;  // a resumed run that had already converged
   if (o.resume) {
     const IterationRecord& r = sum.iterations.back();
@@ -217,6 +226,10 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
         mo.point_size = sizes_from(state.sizes, tri.points);
       }
       try {
+        if (tetgen_faults > 0 && k >= fault_from) {
+          --tetgen_faults;
+          throw Error("mesh", st.surface, "", -1, "TetGen failed (injected by FEAPREP_FAULT_TETGEN)");
+        }
         mesh = fea::mesh_surface(tri, mo, nullptr);
         rec.t_mesh += since(t);
         break;

@@ -13,8 +13,8 @@
 namespace feaprep::test {
 namespace {
 
-TEST(CliRun, ImpossibleTargetStopsAtTheLimitWithCompleteOutputs) {
-  ScratchDir d;
+// A 10 x 1 x 1 cantilever study; `loop` is its [loop] table.
+void write_beam_study(const ScratchDir& d, const std::string& loop) {
   write_off(box_surface({10, 1, 1}, {20, 2, 2}), d / "beam.off");
   std::ofstream(d / "study.toml") << R"(
 [model]
@@ -36,10 +36,12 @@ force = [0, 0, -1]
 [mesh]
 order = 2
 size = 0.5
-[loop]
-target_error = 0.001
-max_iterations = 2
-)";
+)" << loop;
+}
+
+TEST(CliRun, ImpossibleTargetStopsAtTheLimitWithCompleteOutputs) {
+  ScratchDir d;
+  write_beam_study(d, "[loop]\ntarget_error = 0.001\nmax_iterations = 2\n");
   const RunResult r = run(quote(FEAPREP_EXE) + " run " + quote(d / "study.toml") + " -o " + quote(d / "out"));
   EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
   EXPECT_NE(r.out.find("iteration limit (2) reached"), std::string::npos) << r.out;
@@ -60,6 +62,36 @@ max_iterations = 2
   EXPECT_NE(pvd.find("iter_002_volume.vtu"), std::string::npos) << pvd;
   for (const auto& e : std::filesystem::directory_iterator(d / "out"))
     EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
+}
+
+// TetGen refusing a simplified surface: the loop shrinks the radii and simplifies again, and
+// reports it; when every retry fails, the error names the iteration and TetGen, exit 1, and
+// the iterations completed before stay on disk.
+TEST(CliRun, TetGenRefusalsAreRetriedAndReported) {
+  ScratchDir d;
+  write_beam_study(d, "[loop]\ntarget_error = 0.2\nmax_iterations = 2\n");
+  const std::string cmd = quote(FEAPREP_EXE) + " run " + quote(d / "study.toml") + " -o " + quote(d / "out");
+  const RunResult r = run("FEAPREP_FAULT_TETGEN=2 " + cmd);
+  EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.out << r.err;
+  EXPECT_NE(r.out.find("TetGen refused the simplified surface"), std::string::npos) << r.out;
+  const auto report = nlohmann::json::parse(slurp(d / "out/report.json"));
+  ASSERT_GE(report["iterations"].size(), 1u);
+  EXPECT_EQ(report["iterations"][0]["tetgen_retries"].get<int>(), 2);
+
+  ScratchDir e;
+  write_beam_study(e, "[loop]\ntarget_error = 0.001\nmax_iterations = 2\n");
+  const std::string run_e = quote(FEAPREP_EXE) + " run " + quote(e / "study.toml") + " -o " + quote(e / "out");
+  // iteration 1 meshes; in iteration 2 every attempt fails (the first and 3 retries)
+  const RunResult f = run("FEAPREP_FAULT_TETGEN=100@2 " + run_e);
+  EXPECT_EQ(f.exit_code, 1) << f.out << f.err;
+  EXPECT_NE(f.err.find("iteration 2: TetGen refused the simplified surface 4 times"), std::string::npos) << f.err;
+  const auto partial = nlohmann::json::parse(slurp(e / "out/report.json"));
+  EXPECT_EQ(partial["iterations"].size(), 1u);  // iteration 1 is complete and kept
+  EXPECT_TRUE(std::filesystem::exists(e / "out/iter_001_volume.vtu"));
+  // the fault gone, --resume finishes the study
+  const RunResult g = run(run_e + " --resume");
+  EXPECT_EQ(g.exit_code, 3) << g.out << g.err;  // the target 0.001 is out of reach
+  EXPECT_EQ(nlohmann::json::parse(slurp(e / "out/report.json"))["iterations"].size(), 2u);
 }
 
 }  // namespace
