@@ -172,6 +172,23 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
   } else {
     state.radii.assign(part.soup.points.size(),
                        std::clamp(o.zone_relative ? o.zone * part.diag : o.zone, r_min, r_max));
+    if (!o.region_zones.empty()) {
+      // a priori radii: the vertices of each named region's faces (the smallest wins)
+      const std::unique_ptr<Surface> s = tagged_original(st, part);
+      std::vector<double> region_radius(s->region_names.size(), 0);
+      for (const auto& z : o.region_zones)
+        for (size_t r = 0; r < s->region_names.size(); ++r)
+          if (s->region_names[r] == z.region) region_radius[r] = std::clamp(z.relative ? z.radius * part.diag : z.radius, r_min, r_max);
+      std::vector<double>& radii = state.radii;
+      for (auto f : s->mesh.faces()) {
+        const double rr = region_radius[s->mesh.property(s->region, f)];
+        if (rr > 0)
+          for (auto v : s->mesh.fv_range(f)) {
+            double& r = radii[s->mesh.property(s->original_vertex, v)];
+            r = std::min(r, rr);
+          }
+      }
+    }
   }
 
   // fault injection for the tests: FEAPREP_FAULT_TETGEN=N[@K] makes N meshing attempts fail,
@@ -184,7 +201,8 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
   bool finished = false;  // a resumed run that had already converged
   if (o.resume) {
     const IterationRecord& r = sum.iterations.back();
-    finished = r.eta <= o.target_error && (r.max_radius_change <= o.radius_tol || r.shape_settled);
+    finished = r.eta <= o.target_error && (r.max_radius_change <= o.radius_tol || r.shape_settled) &&
+               (o.qoi == "none" || r.qoi_change <= o.qoi_tol);
   }
   for (int k = state.iterations_done + 1; !finished && k <= o.max_iterations; ++k) {
     const auto ti = Clock::now();
@@ -264,6 +282,14 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
     rec.max_von_mises = ssum.max_von_mises;
     rec.compliance = 2 * ssum.strain_energy;
     rec.max_von_mises_off_supports = max_von_mises_off_supports(mesh, st.model, sol);
+    if (o.qoi != "none") {
+      rec.qoi = o.qoi == "compliance"      ? rec.compliance
+                : o.qoi == "max_von_mises" ? rec.max_von_mises
+                : o.qoi == "displacement"  ? displacement_at(mesh, sol, o.qoi_point)
+                                           : rec.max_von_mises_off_supports;
+      rec.qoi_change = sum.iterations.empty() ? 1.0
+                                              : std::abs(rec.qoi - sum.iterations.back().qoi) / std::max(std::abs(rec.qoi), 1e-300);
+    }
     progress(it + "solved " + std::to_string(ssum.dofs) + " DOFs (" + fmt("%.1f s", rec.t_solve) + ")", false);
     t = Clock::now();
     progress(it + "estimating the error", true);
@@ -283,7 +309,11 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
                   es.predicted_elements / std::pow(size_scale, 3), rec.t_estimate);
     progress(line, false);
 
-    write_surface_vtp(*sp, used, o.out_dir + "/" + iteration_file(k, "surface.vtp"));
+    {
+      const fea::TriSurface tri = to_tri_surface(*sp, st.surface);
+      const std::vector<double> dv = local_volume_change(part.soup.points, part.soup.faces, tri.points, tri.faces);
+      write_surface_vtp(*sp, used, o.out_dir + "/" + iteration_file(k, "surface.vtp"), {}, {{"volume_change", &dv}});
+    }
     write_radii(used, o.out_dir + "/" + iteration_file(k, "radii.txt"));
     write_volume_vtu(mesh, &sol, &est, part.units, o.out_dir + "/" + iteration_file(k, "volume.vtu"));
 
@@ -346,7 +376,9 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
              false);
     rec.t_total = since(ti);
     sum.iterations.push_back(rec);
-    const bool done = rec.eta <= o.target_error && (rec.max_radius_change <= o.radius_tol || rec.shape_settled);
+    const bool qoi_settled = o.qoi == "none" || rec.qoi_change <= o.qoi_tol;
+    const bool done =
+        rec.eta <= o.target_error && (rec.max_radius_change <= o.radius_tol || rec.shape_settled) && qoi_settled;
     if (done) {
       sum.converged = true;
       sum.reason = "converged at iteration " + std::to_string(k) + ": eta " + fmt("%.4f", rec.eta) + " <= target " +
@@ -354,11 +386,15 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
                    (rec.max_radius_change <= o.radius_tol
                         ? "largest radius change " + fmt("%.3f", rec.max_radius_change) + " <= " + fmt("%.3g", o.radius_tol)
                         : "the radii still move (largest change " + fmt("%.3f", rec.max_radius_change) +
-                              ") but no longer change the simplified surface");
+                              ") but no longer change the simplified surface") +
+                   (o.qoi != "none" ? ", and " + o.qoi + " changed by " + fmt("%.4f", rec.qoi_change) + " <= " +
+                                          fmt("%.3g", o.qoi_tol)
+                                    : std::string());
     } else if (k == o.max_iterations) {
       sum.reason = "iteration limit (" + std::to_string(k) + ") reached with eta " + fmt("%.4f", rec.eta) +
                    " (target " + fmt("%.4g", o.target_error) + ") and largest radius change " +
-                   fmt("%.3f", rec.max_radius_change) + " (tolerance " + fmt("%.3g", o.radius_tol) + ")";
+                   fmt("%.3f", rec.max_radius_change) + " (tolerance " + fmt("%.3g", o.radius_tol) + ")" +
+                   (o.qoi != "none" ? "; " + o.qoi + " changed by " + fmt("%.4f", rec.qoi_change) : std::string());
     }
     // the state first, then the report that names this iteration as complete
     state.iterations_done = k;
@@ -372,7 +408,8 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
   if (!sum.converged && sum.reason.empty()) {
     // resumed from a run that had already stopped
     const IterationRecord& r = sum.iterations.back();
-    sum.converged = r.eta <= o.target_error && (r.max_radius_change <= o.radius_tol || r.shape_settled);
+    sum.converged = r.eta <= o.target_error && (r.max_radius_change <= o.radius_tol || r.shape_settled) &&
+                    (o.qoi == "none" || r.qoi_change <= o.qoi_tol);
     sum.reason = (sum.converged ? "already converged at iteration " : "no iterations left after iteration ") +
                  std::to_string(r.iteration) + " (eta " + fmt("%.4f", r.eta) + ")";
   }

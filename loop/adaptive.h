@@ -37,6 +37,10 @@ struct LoopOptions {
   std::string out_dir = "out";
   bool resume = false;         // continue from the last complete iteration in out_dir
   bool reference = false;      // also analyse the original surface with the final size map
+  std::vector<Study::Loop::RegionZone> region_zones;  // a priori first radii per region
+  std::string qoi = "none";    // a quantity of interest that must settle too (study.h)
+  double qoi_tol = 0.02;       //   its largest relative change between the last two iterations
+  std::array<double, 3> qoi_point{0, 0, 0};
 };
 
 struct IterationRecord {
@@ -44,6 +48,7 @@ struct IterationRecord {
   long faces = 0, tets = 0, dofs = 0;
   double eta = 0, max_von_mises = 0, compliance = 0, volume_change = 0, max_zone_use = 0;
   double max_von_mises_off_supports = 0;  // quantities.h: the peak away from the singular supports
+  double qoi = 0, qoi_change = 0;  // the quantity of interest and its change from the last iteration
   double max_radius_change = 0;    // of the radii this iteration produced, relative (applied)
   double max_radius_proposed = 0;  // what the fit asked for, before the dead band and holds
   double radius_min = 0, radius_max = 0;  // of the radii this iteration used

@@ -34,6 +34,10 @@ int run(const RunArgs& a) {
   o.radius_tol = st.loop.radius_tol;
   o.safety = st.loop.safety;
   o.curvature_cap = st.loop.curvature_cap;
+  o.region_zones = st.loop.region_zones;
+  o.qoi = st.loop.qoi;
+  o.qoi_tol = st.loop.qoi_tol;
+  o.qoi_point = st.loop.qoi_point;
   o.radius_growth = st.loop.radius_growth;
   o.resume = a.resume;
   o.reference = a.reference;

@@ -30,7 +30,7 @@ void write_text(const std::string& path, const std::string& text) {
 json to_json(const IterationRecord& r) {
   return {{"iteration", r.iteration}, {"faces", r.faces}, {"tets", r.tets}, {"dofs", r.dofs}, {"eta", r.eta},
           {"max_von_mises", r.max_von_mises}, {"max_von_mises_off_supports", r.max_von_mises_off_supports},
-          {"compliance", r.compliance}, {"volume_change", r.volume_change},
+          {"compliance", r.compliance}, {"qoi", r.qoi}, {"qoi_change", r.qoi_change}, {"volume_change", r.volume_change},
           {"max_zone_use", r.max_zone_use}, {"max_radius_change", r.max_radius_change},
           {"max_radius_proposed", r.max_radius_proposed}, {"radius_min", r.radius_min},
           {"radius_max", r.radius_max},
@@ -55,6 +55,8 @@ IterationRecord from_json(const json& j) {
   r.eta = j.at("eta");
   r.max_von_mises = j.at("max_von_mises");
   r.max_von_mises_off_supports = j.at("max_von_mises_off_supports");
+  r.qoi = j.at("qoi");
+  r.qoi_change = j.at("qoi_change");
   r.compliance = j.at("compliance");
   r.volume_change = j.at("volume_change");
   r.max_zone_use = j.at("max_zone_use");
@@ -186,7 +188,8 @@ void write_loop_outputs(const std::string& dir, const Study& st, const LoopOptio
                  {"options",
                   {{"target_error", o.target_error}, {"kappa", o.kappa}, {"max_iterations", o.max_iterations},
                    {"radius_tol", o.radius_tol}, {"volume_tol", o.volume_tol}, {"safety", o.safety},
-                   {"radius_growth", o.radius_growth}, {"smoothness", o.fit.smoothness},
+                   {"radius_growth", o.radius_growth}, {"curvature_cap", o.curvature_cap}, {"qoi", o.qoi},
+                   {"qoi_tol", o.qoi_tol}, {"smoothness", o.fit.smoothness},
                    {"damping", o.fit.damping}, {"huber", o.fit.huber}}},
                  {"converged", sum.converged},
                  {"reason", sum.reason},

@@ -296,26 +296,52 @@ Study read_study(const std::string& path) {
   if (const toml::table* t = sub_table(root, "loop", path)) {
     Section s(*t, "[loop]", path, {"target_error", "max_iterations", "zone", "kappa", "r_min", "r_max", "volume_tol",
                                    "radius_tol", "safety", "radius_growth", "curvature_cap", "smoothness", "damping", "huber",
-                                   "output_dir"});
+                                   "output_dir", "region_zones", "qoi", "qoi_tol", "qoi_point"});
     Study::Loop& l = st.loop;
     l.target_error = s.number("target_error", l.target_error);
     l.max_iterations = static_cast<int>(s.integer("max_iterations", l.max_iterations));
-    if (s.has("zone")) {
-      const toml::node& z = s.node("zone");
+    // a length, or a percentage of the bounding-box diagonal like "1.3%"
+    auto length_or_percent = [&](const toml::node& z, const std::string& what, double* value, bool* relative) {
       if (auto str = z.value_exact<std::string>()) {
         std::string v = *str;
-        l.zone_relative = !v.empty() && v.back() == '%';
-        if (l.zone_relative) v.pop_back();
+        *relative = !v.empty() && v.back() == '%';
+        if (*relative) v.pop_back();
+        size_t used = 0;
         try {
-          l.zone = std::stod(v) / (l.zone_relative ? 100.0 : 1.0);
+          *value = std::stod(v, &used) / (*relative ? 100.0 : 1.0);
         } catch (const std::exception&) {
-          s.fail(z, "[loop] zone must be a length or a percentage like \"1.3%\"");
+          used = 0;
         }
+        if (used == 0 || used != v.size() || !*relative) s.fail(z, what + " must be a length or a percentage like \"1.3%\"");
+      } else if (auto d = z.value<double>()) {
+        *value = *d;
+        *relative = false;
       } else {
-        l.zone = s.number("zone", l.zone);
-        l.zone_relative = false;
+        s.fail(z, what + " must be a length or a percentage like \"1.3%\"");
+      }
+      if (!(*value > 0)) s.fail(z, what + " must be > 0");
+    };
+    if (s.has("zone")) length_or_percent(s.node("zone"), "[loop] zone", &l.zone, &l.zone_relative);
+    if (s.has("region_zones")) {
+      const toml::table* rz = s.node("region_zones").as_table();
+      if (!rz) s.fail(s.node("region_zones"), "[loop] region_zones must be a table of region = radius");
+      for (const auto& [name, value] : *rz) {
+        Study::Loop::RegionZone z;
+        z.region = std::string(name.str());
+        if (std::none_of(st.regions.begin(), st.regions.end(), [&](const RegionSelector& r) { return r.name == z.region; }))
+          s.fail(value, "[loop] region_zones names '" + z.region + "', which is not a [[region]]");
+        length_or_percent(value, "[loop] region_zones." + z.region, &z.radius, &z.relative);
+        l.region_zones.push_back(z);
       }
     }
+    l.qoi = s.string("qoi", l.qoi);
+    if (l.qoi != "none" && l.qoi != "compliance" && l.qoi != "max_von_mises" && l.qoi != "max_von_mises_off_supports" &&
+        l.qoi != "displacement")
+      s.fail(s.node("qoi"), "[loop] qoi must be one of none, compliance, max_von_mises, max_von_mises_off_supports, displacement");
+    l.qoi_tol = s.number("qoi_tol", l.qoi_tol);
+    if (!(l.qoi_tol > 0)) s.fail_here("[loop] qoi_tol must be > 0");
+    if (l.qoi == "displacement" && !s.has("qoi_point")) s.fail(s.node("qoi"), "[loop] qoi = \"displacement\" needs qoi_point");
+    l.qoi_point = s.vec3("qoi_point", l.qoi_point);
     l.kappa = s.number("kappa", l.kappa);
     l.r_min = s.number("r_min", 0);
     l.r_max = s.number("r_max", 0);

@@ -37,6 +37,18 @@ struct Study {
     int max_iterations = 8;
     double smoothness = 1.0, damping = 0.25, huber = 0.7;
     std::string out_dir;  // default: STUDY's folder / STUDY-name_run
+    // a priori first radii per region: region name, radius (relative: of the diagonal)
+    struct RegionZone {
+      std::string region;
+      double radius = 0;
+      bool relative = false;
+    };
+    std::vector<RegionZone> region_zones;
+    // optional quantity of interest that must also settle: "none", "compliance",
+    // "max_von_mises", "max_von_mises_off_supports" or "displacement" (|u| at qoi_point)
+    std::string qoi = "none";
+    double qoi_tol = 0.02;
+    std::array<double, 3> qoi_point{0, 0, 0};
   } loop;
 };
 

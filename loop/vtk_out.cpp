@@ -27,7 +27,7 @@
 namespace feaprep {
 
 void write_surface_vtp(const Surface& s, const std::vector<double>& radii, const std::string& path,
-                       const std::vector<VertexArray>& extra) {
+                       const std::vector<VertexArray>& extra, const std::vector<VertexArray>& cells) {
   const Mesh& m = s.mesh;
   vtkNew<vtkPoints> points;
   points->SetDataTypeToDouble();
@@ -73,6 +73,13 @@ void write_surface_vtp(const Surface& s, const std::vector<double>& radii, const
   for (auto& a : extras) poly->GetPointData()->AddArray(a);
   poly->GetCellData()->AddArray(region);
   poly->GetCellData()->AddArray(original_face);
+  for (const VertexArray& c : cells) {
+    FEAPREP_ASSERT(c.values->size() == m.n_faces());
+    auto a = vtkSmartPointer<vtkDoubleArray>::New();
+    a->SetName(c.name.c_str());
+    for (double v : *c.values) a->InsertNextValue(v);
+    poly->GetCellData()->AddArray(a);
+  }
   vtkNew<vtkStringArray> names;
   names->SetName("region_names");
   for (const auto& n : s.region_names) names->InsertNextValue(n.empty() ? "(untagged)" : n);

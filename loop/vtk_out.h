@@ -29,9 +29,10 @@ struct VertexArray {
   const std::vector<double>* values;
 };
 
-// radii and extra: per original vertex (indexed by original_vertex).
+// radii and extra: per original vertex (indexed by original_vertex); cells: per face of s, in
+// the order of s.mesh.faces() (the order to_tri_surface keeps).
 void write_surface_vtp(const Surface& s, const std::vector<double>& radii, const std::string& path,
-                       const std::vector<VertexArray>& extra = {});
+                       const std::vector<VertexArray>& extra = {}, const std::vector<VertexArray>& cells = {});
 
 // solution and estimate may be null (a mesh only; no error estimate). units: e.g.
 // "length mm, force N, stress N/mm^2". With an estimate: point data recovered_stress (6),

@@ -64,6 +64,34 @@ TEST(CliRun, ImpossibleTargetStopsAtTheLimitWithCompleteOutputs) {
     EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
 }
 
+// A priori radii per region, and a quantity of interest that must settle too.
+TEST(CliRun, RegionZonesSetTheFirstRadiiAndTheQuantityOfInterestMustSettle) {
+  ScratchDir d;
+  write_beam_study(d, "[loop]\ntarget_error = 0.2\nmax_iterations = 2\nzone = 0.05\n"
+                      "region_zones = { root = 0.01 }\nqoi = \"compliance\"\nqoi_tol = 1e-12\n");
+  const RunResult r = run(quote(FEAPREP_EXE) + " run " + quote(d / "study.toml") + " -o " + quote(d / "out"));
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;  // the compliance never settles to 1e-12
+  EXPECT_NE(r.out.find("compliance changed by"), std::string::npos) << r.out;
+  const auto report = nlohmann::json::parse(slurp(d / "out/report.json"));
+  for (const auto& it : report["iterations"]) EXPECT_EQ(it["qoi"].get<double>(), it["compliance"].get<double>());
+  // the first radii: 0.01 on the vertices of the root face x = 0, 0.05 elsewhere
+  std::ifstream radii(d / "out/iter_001_radii.txt");
+  const fea::TriSurface beam = box_surface({10, 1, 1}, {20, 2, 2});
+  std::string line;
+  size_t i = 0;
+  int small = 0;
+  while (std::getline(radii, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    ASSERT_LT(i, beam.points.size());
+    const double want = beam.points[i][0] == 0 ? 0.01 : 0.05;
+    EXPECT_DOUBLE_EQ(std::stod(line), want) << "vertex " << i;
+    small += want == 0.01;
+    ++i;
+  }
+  EXPECT_EQ(i, beam.points.size());
+  EXPECT_GT(small, 0);
+}
+
 // TetGen refusing a simplified surface: the loop shrinks the radii and simplifies again, and
 // reports it; when every retry fails, the error names the iteration and TetGen, exit 1, and
 // the iterations completed before stay on disk.

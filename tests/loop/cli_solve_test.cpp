@@ -216,7 +216,14 @@ INSTANTIATE_TEST_SUITE_P(
         BadStudy{"LoopCurvatureCapNotABoolean", "[mesh]", "[loop]\ncurvature_cap = 1\n\n[mesh]",
                  "[loop].curvature_cap must be true or false"},
         BadStudy{"LoopSafetyOutOfRange", "[mesh]", "[loop]\nsafety = 1.5\n\n[mesh]", "[loop] safety must be in (0, 1]"},
-        BadStudy{"LoopUnknownKey", "[mesh]", "[loop]\nkapa = 0.2\n\n[mesh]", "kapa"}),
+        BadStudy{"LoopUnknownKey", "[mesh]", "[loop]\nkapa = 0.2\n\n[mesh]", "kapa"},
+        BadStudy{"LoopRegionZoneUnknownRegion", "[mesh]", "[loop]\nregion_zones = { nowhere = 0.1 }\n\n[mesh]",
+                 "region_zones names 'nowhere', which is not a [[region]]"},
+        BadStudy{"LoopRegionZoneNotALength", "[mesh]", "[loop]\nregion_zones = { root = \"small\" }\n\n[mesh]",
+                 "[loop] region_zones.root must be a length or a percentage"},
+        BadStudy{"LoopUnknownQoi", "[mesh]", "[loop]\nqoi = \"stress\"\n\n[mesh]", "[loop] qoi must be one of"},
+        BadStudy{"LoopDisplacementQoiWithoutPoint", "[mesh]", "[loop]\nqoi = \"displacement\"\n\n[mesh]",
+                 "needs qoi_point"}),
     [](const auto& info) { return std::string(info.param.name); });
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include "common/error.h"
 #include "loop/loop_state.h"
+#include "loop/quantities.h"
 #include "loop/radii_fit.h"
 #include "loop/radii_update.h"
 #include "loop/size_to_radii.h"
@@ -129,6 +130,44 @@ TEST(SizeToRadii, CurvatureOfACylinderAndNoneAtSharpEdges) {
   EXPECT_DOUBLE_EQ(t[0], 0.6 > 0.5 ? 0.5 : 0.6);  // no curvature: kappa h, bounded by r_max
   EXPECT_DOUBLE_EQ(t[1], 16 * 0.1 / 8);           // 0.2 < kappa h = 0.6
   EXPECT_DOUBLE_EQ(target_radii({4}, {}, 0.15, 0.01, 5)[0], 0.6);
+}
+
+TEST(LocalVolumeChange, AFilledDentAddsItsVolumeOnTheFaceThatCoversIt) {
+  // the original: a box with one top vertex pushed 0.1 down (a pyramid dent); the
+  // simplified surface: the same box without the dent
+  const fea::TriSurface flat = test::box_surface({4, 2, 1}, {8, 4, 2});
+  fea::TriSurface dented = flat;
+  int v = -1;
+  for (size_t i = 0; i < flat.points.size(); ++i)
+    if (flat.points[i] == V3{2, 1, 1}) v = static_cast<int>(i);
+  ASSERT_GE(v, 0);
+  dented.points[v][2] = 0.9;
+  double ring_area = 0;  // of the faces around v, flat: the dent's projection
+  for (const auto& f : flat.faces)
+    if (f[0] == v || f[1] == v || f[2] == v) {
+      const V3 &a = flat.points[f[0]], &b = flat.points[f[1]], &c = flat.points[f[2]];
+      ring_area += 0.5 * std::abs((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]));
+    }
+  const std::vector<double> dv = local_volume_change(dented.points, dented.faces, flat.points, flat.faces);
+  ASSERT_EQ(dv.size(), flat.faces.size());
+  double total = 0;
+  for (size_t g = 0; g < dv.size(); ++g) {
+    total += dv[g];
+    if (dv[g] != 0) {  // only top faces at the dent
+      for (int k = 0; k < 3; ++k) {
+        EXPECT_EQ(flat.points[flat.faces[g][k]][2], 1.0) << "face " << g;
+        EXPECT_LE(std::hypot(flat.points[flat.faces[g][k]][0] - 2, flat.points[flat.faces[g][k]][1] - 1), 1.0);
+      }
+    }
+  }
+  // the pyramid's volume, base area x depth / 3, added by the filling
+  EXPECT_NEAR(total, ring_area * 0.1 / 3, 1e-12);
+  // and the other way round (the original flat, the simplified dented; an approximation
+  // there, the original faces straddle the dent's edges): about the same volume, removed
+  const std::vector<double> back = local_volume_change(flat.points, flat.faces, dented.points, dented.faces);
+  double removed = 0;
+  for (double x : back) removed += x;
+  EXPECT_NEAR(removed, -ring_area * 0.1 / 3, 0.1 * ring_area * 0.1 / 3);
 }
 
 TEST(RadiiFit, FollowsTheTargetsSmoothlyWithinTheBounds) {
