@@ -86,7 +86,8 @@ std::function<int()> add_run_command(CLI::App& app) {
       "The adaptive loop: simplify the study's part under error zones, mesh, solve, estimate the\n"
       "error, and turn the size map into the next radii, until eta meets the [loop] target.\n"
       "Exit 0 converged, 3 stopped at the iteration limit (outputs complete), 1 an error.\n"
-      "Example: feaprep run examples/bracket/bracket.toml");
+      "Example: feaprep run examples/bracket/bracket.toml --reference\n"
+      "Every step, output and [loop] key: docs/loop.md");
   c->add_option("STUDY", a->study, "study file (.toml) with a [loop] table")->required();
   c->add_option("-o,--output-dir", a->out, "folder for the iterations' outputs (default: [loop] output_dir, or STUDY_run)");
   c->add_option("--max-iterations", a->max_iterations, "override [loop] max_iterations");

@@ -45,6 +45,11 @@ TEST(CliRun, ImpossibleTargetStopsAtTheLimitWithCompleteOutputs) {
   const RunResult r = run(quote(FEAPREP_EXE) + " run " + quote(d / "study.toml") + " -o " + quote(d / "out"));
   EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
   EXPECT_NE(r.out.find("iteration limit (2) reached"), std::string::npos) << r.out;
+  // not a terminal: plain lines, one per finished stage, no live-line control characters
+  EXPECT_EQ(r.out.find('\r'), std::string::npos);
+  EXPECT_EQ(r.out.find('\033'), std::string::npos);
+  EXPECT_NE(r.out.find("iteration 1: solved"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("iteration 2: meshed"), std::string::npos) << r.out;
   const auto report = nlohmann::json::parse(slurp(d / "out/report.json"));
   EXPECT_FALSE(report["converged"].get<bool>());
   ASSERT_EQ(report["iterations"].size(), 2u);
