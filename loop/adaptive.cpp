@@ -21,6 +21,7 @@
 #include "loop/loop_state.h"
 #include "loop/part_surface.h"
 #include "loop/quantities.h"
+#include "loop/reference.h"
 #include "loop/radii_update.h"
 #include "loop/size_to_radii.h"
 #include "loop/vtk_out.h"
@@ -118,6 +119,119 @@ void write_radii(const std::vector<double>& radii, const std::string& path) {
   });
 }
 
+// A simplified shape and its mesh.
+struct Shape {
+  std::unique_ptr<Surface> surface;
+  fea::TetMesh mesh;
+  std::vector<double> radii;  // those the surface was simplified with
+};
+
+// Test hook: FEAPREP_FAULT_TETGEN=N[@K] makes N meshing attempts fail, from iteration K
+// (default 1) on, as if TetGen had refused the surface.
+struct TetGenFaults {
+  long left = 0, from = 1;
+  TetGenFaults() {
+    if (const char* f = std::getenv("FEAPREP_FAULT_TETGEN")) {
+      left = std::atol(f);
+      if (const char* at = std::strchr(f, '@')) from = std::atol(at + 1);
+    }
+  }
+};
+
+// Simplifies the original surface with `radii` and meshes the result under the size map
+// (`sizes`; empty: the study's [mesh] size). When TetGen refuses the surface, shrinks the radii
+// around the faces it names (everywhere when it names none) and tries again, at most
+// o.tetgen_retries times; then throws Error naming the iteration. Fills rec's simplify and
+// mesh fields.
+Shape simplify_and_mesh(const Study& st, const LoopOptions& o, const Part& part, kernels::Backend* backend,
+                        const std::vector<SizeSource>& sizes, std::vector<double> radii, double r_min, int k,
+                        TetGenFaults* faults, IterationRecord* rec, const Progress& progress) {
+  const std::string it = "iteration " + std::to_string(k) + ": ";
+  Shape out;
+  for (int attempt = 0;; ++attempt) {
+    auto t = Clock::now();
+    progress(it + "simplifying " + std::to_string(part.soup.faces.size()) + " faces", true);
+    out.surface = tagged_original(st, part);
+    SimplifyOptions so;
+    so.volume_tol = o.volume_tol;
+    so.threads = st.solver.threads;
+    const SimplifySummary ss = simplify(out.surface.get(), radii, so, backend);
+    rec->t_simplify += since(t);
+    rec->faces = ss.faces_out;
+    rec->volume_change = ss.volume_in != 0 ? ss.volume_change / ss.volume_in : 0;
+    rec->max_zone_use = ss.max_zone_use;
+    progress(it + "simplified " + std::to_string(ss.faces_in) + " -> " + std::to_string(ss.faces_out) +
+                 " faces, volume change " + fmt("%+.3f%%", 100 * rec->volume_change) + " (" + fmt("%.1f s", since(t)) +
+                 ")",
+             false);
+    t = Clock::now();
+    progress(it + "meshing with TetGen", true);
+    const fea::TriSurface tri = to_tri_surface(*out.surface, st.surface);
+    fea::MeshOptions mo = st.mesh;
+    if (!sizes.empty()) {
+      // the size map, given at the new surface's points; TetGen interpolates it inside
+      mo.max_volume = 0;
+      mo.point_size = sizes_from(sizes, tri.points);
+    }
+    try {
+      if (faults->left > 0 && k >= faults->from) {
+        --faults->left;
+        throw Error("mesh", st.surface, "", -1, "TetGen failed (injected by FEAPREP_FAULT_TETGEN)");
+      }
+      out.mesh = fea::mesh_surface(tri, mo, nullptr);
+      rec->t_mesh += since(t);
+      out.radii = std::move(radii);
+      return out;
+    } catch (const Error& e) {
+      rec->t_mesh += since(t);
+      if (attempt >= o.tetgen_retries)
+        throw Error("loop", st.surface, "", -1,
+                    it + "TetGen refused the simplified surface " + std::to_string(attempt + 1) + " times, last: " +
+                        e.reason() + " (the radii were shrunk each time; try a smaller [loop] zone)");
+      ++rec->tetgen_retries;
+      const std::vector<int> named = fea::crossing_faces(tri);
+      if (!named.empty() && named.size() <= 200) {
+        rec->tetgen_local_shrinks += shrink_near(named, tri, part, r_min, &radii);
+        progress(it + "TetGen refused the simplified surface (" + e.reason() + "); shrinking the radii around " +
+                     std::to_string(named.size()) + " faces it names",
+                 false);
+      } else {
+        for (double& r : radii) r = std::max(r_min, 0.7 * r);
+        progress(it + "TetGen refused the simplified surface (" + e.reason() + "); retrying with radii x 0.7", false);
+      }
+    }
+  }
+}
+
+// The convergence test of adaptive.h, on one iteration's record.
+bool is_converged(const IterationRecord& r, const LoopOptions& o) {
+  return r.eta <= o.target_error && (r.max_radius_change <= o.radius_tol || r.shape_settled) &&
+         (o.qoi == "none" || r.qoi_change <= o.qoi_tol);
+}
+
+// The first iteration's radii: [loop] zone everywhere, region_zones on their regions' vertices
+// (the smallest wins).
+std::vector<double> initial_radii(const Study& st, const Part& part, const LoopOptions& o, double r_min, double r_max) {
+  std::vector<double> radii(part.soup.points.size(),
+                            std::clamp(o.zone_relative ? o.zone * part.diag : o.zone, r_min, r_max));
+  if (o.region_zones.empty()) return radii;
+  const std::unique_ptr<Surface> s = tagged_original(st, part);
+  std::vector<double> region_radius(s->region_names.size(), 0);
+  for (const auto& z : o.region_zones)
+    for (size_t r = 0; r < s->region_names.size(); ++r)
+      if (s->region_names[r] == z.region)
+        region_radius[r] = std::clamp(z.relative ? z.radius * part.diag : z.radius, r_min, r_max);
+  for (auto f : s->mesh.faces()) {
+    const double rr = region_radius[s->mesh.property(s->region, f)];
+    if (rr > 0)
+      for (auto v : s->mesh.fv_range(f)) {
+        double& r = radii[s->mesh.property(s->original_vertex, v)];
+        r = std::min(r, rr);
+      }
+  }
+  return radii;
+}
+
 }  // namespace
 
 LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& progress) {
@@ -170,40 +284,11 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
     sum.resumed_from = done;
     progress("resuming after iteration " + std::to_string(done) + " of the run in " + o.out_dir, false);
   } else {
-    state.radii.assign(part.soup.points.size(),
-                       std::clamp(o.zone_relative ? o.zone * part.diag : o.zone, r_min, r_max));
-    if (!o.region_zones.empty()) {
-      // a priori radii: the vertices of each named region's faces (the smallest wins)
-      const std::unique_ptr<Surface> s = tagged_original(st, part);
-      std::vector<double> region_radius(s->region_names.size(), 0);
-      for (const auto& z : o.region_zones)
-        for (size_t r = 0; r < s->region_names.size(); ++r)
-          if (s->region_names[r] == z.region) region_radius[r] = std::clamp(z.relative ? z.radius * part.diag : z.radius, r_min, r_max);
-      std::vector<double>& radii = state.radii;
-      for (auto f : s->mesh.faces()) {
-        const double rr = region_radius[s->mesh.property(s->region, f)];
-        if (rr > 0)
-          for (auto v : s->mesh.fv_range(f)) {
-            double& r = radii[s->mesh.property(s->original_vertex, v)];
-            r = std::min(r, rr);
-          }
-      }
-    }
+    state.radii = initial_radii(st, part, o, r_min, r_max);
   }
 
-  // fault injection for the tests: FEAPREP_FAULT_TETGEN=N[@K] makes N meshing attempts fail,
-  // from iteration K (default 1) on, as if TetGen had refused the surface
-  long tetgen_faults = 0, fault_from = 1;
-  if (const char* f = std::getenv("FEAPREP_FAULT_TETGEN")) {
-    tetgen_faults = std::atol(f);
-    if (const char* at = std::strchr(f, '@')) fault_from = std::atol(at + 1);
-  }
-  bool finished = false;  // a resumed run that had already converged
-  if (o.resume) {
-    const IterationRecord& r = sum.iterations.back();
-    finished = r.eta <= o.target_error && (r.max_radius_change <= o.radius_tol || r.shape_settled) &&
-               (o.qoi == "none" || r.qoi_change <= o.qoi_tol);
-  }
+  TetGenFaults faults;
+  const bool finished = o.resume && is_converged(sum.iterations.back(), o);  // nothing left to do
   for (int k = state.iterations_done + 1; !finished && k <= o.max_iterations; ++k) {
     const auto ti = Clock::now();
     const std::string it = "iteration " + std::to_string(k) + ": ";
@@ -213,63 +298,11 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
     rec.radius_min = *lo_it;
     rec.radius_max = *hi_it;
 
-    // simplify the original surface, then mesh it; if TetGen refuses, shrink the radii
-    // around the faces it names (everywhere when it names none) and try again
-    std::unique_ptr<Surface> sp;
-    fea::TetMesh mesh;
-    std::vector<double> used = state.radii;
-    for (int attempt = 0;; ++attempt) {
-      auto t = Clock::now();
-      progress(it + "simplifying " + std::to_string(part.soup.faces.size()) + " faces", true);
-      sp = tagged_original(st, part);
-      SimplifyOptions so;
-      so.volume_tol = o.volume_tol;
-      so.threads = st.solver.threads;
-      const SimplifySummary ss = simplify(sp.get(), used, so, backend.get());
-      rec.t_simplify += since(t);
-      rec.faces = ss.faces_out;
-      rec.volume_change = ss.volume_in != 0 ? ss.volume_change / ss.volume_in : 0;
-      rec.max_zone_use = ss.max_zone_use;
-      progress(it + "simplified " + std::to_string(ss.faces_in) + " -> " + std::to_string(ss.faces_out) +
-                   " faces, volume change " + fmt("%+.3f%%", 100 * rec.volume_change) + " (" +
-                   fmt("%.1f s", since(t)) + ")",
-               false);
-      t = Clock::now();
-      progress(it + "meshing with TetGen", true);
-      const fea::TriSurface tri = to_tri_surface(*sp, st.surface);
-      fea::MeshOptions mo = st.mesh;
-      if (!state.sizes.empty()) {
-        // the size map, given at the new surface's points; TetGen interpolates it inside
-        mo.max_volume = 0;
-        mo.point_size = sizes_from(state.sizes, tri.points);
-      }
-      try {
-        if (tetgen_faults > 0 && k >= fault_from) {
-          --tetgen_faults;
-          throw Error("mesh", st.surface, "", -1, "TetGen failed (injected by FEAPREP_FAULT_TETGEN)");
-        }
-        mesh = fea::mesh_surface(tri, mo, nullptr);
-        rec.t_mesh += since(t);
-        break;
-      } catch (const Error& e) {
-        rec.t_mesh += since(t);
-        if (attempt >= o.tetgen_retries)
-          throw Error("loop", st.surface, "", -1,
-                      it + "TetGen refused the simplified surface " + std::to_string(attempt + 1) +
-                          " times, last: " + e.reason() + " (the radii were shrunk each time; try a smaller [loop] zone)");
-        ++rec.tetgen_retries;
-        const std::vector<int> named = fea::crossing_faces(tri);
-        if (!named.empty() && named.size() <= 200) {
-          rec.tetgen_local_shrinks += shrink_near(named, tri, part, r_min, &used);
-          progress(it + "TetGen refused the simplified surface (" + e.reason() + "); shrinking the radii around " +
-                       std::to_string(named.size()) + " faces it names",
-                   false);
-        } else {
-          for (double& r : used) r = std::max(r_min, 0.7 * r);
-          progress(it + "TetGen refused the simplified surface (" + e.reason() + "); retrying with radii x 0.7", false);
-        }
-      }
-    }
+    Shape shape = simplify_and_mesh(st, o, part, backend.get(), state.sizes, state.radii, r_min, k, &faults, &rec,
+                                    progress);
+    const Surface& simplified = *shape.surface;
+    const fea::TetMesh& mesh = shape.mesh;
+    const std::vector<double>& used = shape.radii;
     rec.tets = mesh.num_tets();
     progress(it + "meshed " + std::to_string(mesh.num_tets()) + " tets (" + fmt("%.1f s", rec.t_mesh) + ")", false);
 
@@ -310,9 +343,9 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
     progress(line, false);
 
     {
-      const fea::TriSurface tri = to_tri_surface(*sp, st.surface);
+      const fea::TriSurface tri = to_tri_surface(simplified, st.surface);
       const std::vector<double> dv = local_volume_change(part.soup.points, part.soup.faces, tri.points, tri.faces);
-      write_surface_vtp(*sp, used, o.out_dir + "/" + iteration_file(k, "surface.vtp"), {}, {{"volume_change", &dv}});
+      write_surface_vtp(simplified, used, o.out_dir + "/" + iteration_file(k, "surface.vtp"), {}, {{"volume_change", &dv}});
     }
     write_radii(used, o.out_dir + "/" + iteration_file(k, "radii.txt"));
     write_volume_vtu(mesh, &sol, &est, part.units, o.out_dir + "/" + iteration_file(k, "volume.vtu"));
@@ -367,7 +400,7 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
       so.volume_tol = o.volume_tol;
       so.threads = st.solver.threads;
       simplify(ns.get(), next, so, backend.get());
-      rec.shape_settled = signature(*ns) == signature(*sp);
+      rec.shape_settled = signature(*ns) == signature(simplified);
       rec.t_simplify += since(tc);
     }
     progress(it + "radii: " + std::to_string(us.shrunk) + " shrink, " + std::to_string(us.grown) + " grow, " +
@@ -376,9 +409,7 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
              false);
     rec.t_total = since(ti);
     sum.iterations.push_back(rec);
-    const bool qoi_settled = o.qoi == "none" || rec.qoi_change <= o.qoi_tol;
-    const bool done =
-        rec.eta <= o.target_error && (rec.max_radius_change <= o.radius_tol || rec.shape_settled) && qoi_settled;
+    const bool done = is_converged(rec, o);
     if (done) {
       sum.converged = true;
       sum.reason = "converged at iteration " + std::to_string(k) + ": eta " + fmt("%.4f", rec.eta) + " <= target " +
@@ -408,54 +439,14 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
   if (!sum.converged && sum.reason.empty()) {
     // resumed from a run that had already stopped
     const IterationRecord& r = sum.iterations.back();
-    sum.converged = r.eta <= o.target_error && (r.max_radius_change <= o.radius_tol || r.shape_settled) &&
-                    (o.qoi == "none" || r.qoi_change <= o.qoi_tol);
+    sum.converged = is_converged(r, o);
     sum.reason = (sum.converged ? "already converged at iteration " : "no iterations left after iteration ") +
                  std::to_string(r.iteration) + " (eta " + fmt("%.4f", r.eta) + ")";
   }
 
   if (o.reference) {
-    // the original, un-simplified part meshed with the final size map
-    const auto t = Clock::now();
-    progress("reference: meshing the original surface with the final size map", true);
-    const std::unique_ptr<Surface> orig = tagged_original(st, part);
-    const fea::TriSurface tri = to_tri_surface(*orig, st.surface);
-    fea::MeshOptions mo = st.mesh;
-    mo.max_volume = 0;
-    mo.point_size = sizes_from(state.sizes, tri.points);
-    fea::TetMesh mesh;
-    try {
-      mesh = fea::mesh_surface(tri, mo, nullptr);
-    } catch (const Error& e) {
-      throw Error("loop", st.surface, "", -1, "reference: TetGen could not mesh the original surface: " + e.reason());
-    }
-    progress("reference: solving " + std::to_string(mesh.num_tets()) + " tets", true);
-    fea::SolveSummary ssum;
-    const fea::Solution sol = fea::solve(mesh, st.model, st.solver, &ssum);
-    fea::EstimateOptions eo = st.estimator;
-    eo.target_error = o.target_error;
-    const fea::Estimate est = fea::estimate_error(mesh, st.model.material, sol, eo, nullptr);
-    write_volume_vtu(mesh, &sol, &est, part.units, o.out_dir + "/reference_volume.vtu");
-    ReferenceRecord& f = sum.reference;
-    f.done = true;
-    f.faces = static_cast<long>(tri.faces.size());
-    f.tets = mesh.num_tets();
-    f.dofs = ssum.dofs;
-    f.compliance = 2 * ssum.strain_energy;
-    f.max_von_mises = ssum.max_von_mises;
-    f.max_von_mises_off_supports = max_von_mises_off_supports(mesh, st.model, sol);
-    f.eta = est.eta;
-    const IterationRecord& last = sum.iterations.back();
-    f.compliance_difference = (last.compliance - f.compliance) / f.compliance;
-    f.max_von_mises_difference = (last.max_von_mises - f.max_von_mises) / f.max_von_mises;
-    f.max_von_mises_off_supports_difference =
-        (last.max_von_mises_off_supports - f.max_von_mises_off_supports) / f.max_von_mises_off_supports;
-    f.seconds = since(t);
-    progress("reference: " + std::to_string(f.dofs) + " DOFs; compliance differs by " +
-                 fmt("%+.2f%%", 100 * f.compliance_difference) + ", max von Mises by " +
-                 fmt("%+.2f%%", 100 * f.max_von_mises_difference) + " (away from the supports " +
-                 fmt("%+.2f%%", 100 * f.max_von_mises_off_supports_difference) + "; " + fmt("%.1f s", f.seconds) + ")",
-             false);
+    sum.reference = analyse_reference(st, *tagged_original(st, part), state.sizes, sum.iterations.back(),
+                                      o.target_error, part.units, o.out_dir + "/reference_volume.vtu", progress);
     sum.seconds = since(t0);
     write_loop_outputs(o.out_dir, st, o, sum);
   }
