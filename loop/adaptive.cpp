@@ -179,6 +179,15 @@ Shape simplify_and_mesh(const Study& st, const LoopOptions& o, const Part& part,
         throw Error("mesh", st.surface, "", -1, "TetGen failed (injected by FEAPREP_FAULT_TETGEN)");
       }
       out.mesh = fea::mesh_surface(tri, mo, nullptr);
+      // TetGen interpolates the point sizes over its own first, coarse tets, so a small size
+      // can spread far beyond where the map put it: the mesh is held to max_elements by
+      // meshing again with larger sizes
+      for (int again = 0; again < 3 && !mo.point_size.empty() && out.mesh.num_tets() > o.max_elements; ++again) {
+        const double scale = 1.05 * std::cbrt(out.mesh.num_tets() / o.max_elements);
+        for (double& h : mo.point_size) h *= scale;
+        out.mesh = fea::mesh_surface(tri, mo, nullptr);
+        rec->size_map_capped = true;
+      }
       rec->t_mesh += since(t);
       out.radii = std::move(radii);
       return out;
@@ -332,10 +341,15 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
     const fea::Estimate est = fea::estimate_error(mesh, st.model.material, sol, eo, &es);
     rec.t_estimate = since(t);
     rec.eta = est.eta;
-    // bounded refinement: an ambitious target would ask for a mesh too large to solve
+    // bounded refinement: an ambitious target would ask for a mesh too large to solve at once
     double size_scale = 1;
-    if (es.predicted_elements > o.max_growth * mesh.num_tets())
-      size_scale = std::cbrt(es.predicted_elements / (o.max_growth * mesh.num_tets()));
+    // and a bounded mesh: at most max_elements (an impossible target would otherwise grow
+    // the mesh by max_growth each iteration until the machine runs out of memory)
+    const double allowed = std::min(o.max_growth * static_cast<double>(mesh.num_tets()), o.max_elements);
+    if (es.predicted_elements > allowed) {
+      size_scale = std::cbrt(es.predicted_elements / allowed);
+      rec.size_map_capped = true;
+    }
     char line[256];
     std::snprintf(line, sizeof line, "%seta %.4f (target %.4g); size map %.3g..%.3g, ~%.0f elements (%.1f s)",
                   it.c_str(), est.eta, o.target_error, es.size_min * size_scale, es.size_max * size_scale,

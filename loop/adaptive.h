@@ -34,6 +34,7 @@ struct LoopOptions {
   RadiusFitOptions fit;
   int tetgen_retries = 3;      // if TetGen rejects a simplified surface: shrink radii, retry
   double max_growth = 8;       // the size map may ask for at most this many times the elements
+  double max_elements = 500000;  // and for at most this many elements (about 2.1M DOFs with P2)
   std::string out_dir = "out";
   bool resume = false;         // continue from the last complete iteration in out_dir
   bool reference = false;      // also analyse the original surface with the final size map
@@ -56,6 +57,7 @@ struct IterationRecord {
   bool eta_oscillation = false;    // eta went back up above the target after going down: the
                                    //   next size map is the finer of two
   bool size_map_kept = false;      // eta <= target: the next mesh uses this mesh's size map
+  bool size_map_capped = false;    // the map asked for more than max_growth / max_elements allow
   bool shape_settled = false;      // the next radii give the same simplified surface
   int tetgen_retries = 0;
   long tetgen_local_shrinks = 0;   // radii shrunk around faces TetGen named

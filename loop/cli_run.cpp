@@ -33,6 +33,7 @@ int run(const RunArgs& a) {
   o.volume_tol = st.loop.volume_tol;
   o.radius_tol = st.loop.radius_tol;
   o.safety = st.loop.safety;
+  o.max_elements = static_cast<double>(st.loop.max_elements);
   o.curvature_cap = st.loop.curvature_cap;
   o.region_zones = st.loop.region_zones;
   o.qoi = st.loop.qoi;

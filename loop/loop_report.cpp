@@ -36,7 +36,7 @@ json to_json(const IterationRecord& r) {
           {"radius_max", r.radius_max},
           {"radii", {{"grown", r.radii_grown}, {"shrunk", r.radii_shrunk}, {"reversed", r.radii_reversed},
                      {"held", r.radii_held}}},
-          {"eta_oscillation", r.eta_oscillation}, {"size_map_kept", r.size_map_kept}, {"shape_settled", r.shape_settled}, {"tetgen_retries", r.tetgen_retries},
+          {"eta_oscillation", r.eta_oscillation}, {"size_map_kept", r.size_map_kept}, {"size_map_capped", r.size_map_capped}, {"shape_settled", r.shape_settled}, {"tetgen_retries", r.tetgen_retries},
           {"tetgen_local_shrinks", r.tetgen_local_shrinks},
           {"fit", {{"iterations", r.fit.iterations}, {"initial_cost", r.fit.initial_cost},
                    {"final_cost", r.fit.final_cost}, {"seconds", r.fit.seconds}, {"report", r.fit.report}}},
@@ -71,6 +71,7 @@ IterationRecord from_json(const json& j) {
   r.radii_held = rd.at("held");
   r.eta_oscillation = j.at("eta_oscillation");
   r.size_map_kept = j.at("size_map_kept");
+  r.size_map_capped = j.at("size_map_capped");
   r.shape_settled = j.at("shape_settled");
   r.tetgen_retries = j.at("tetgen_retries");
   r.tetgen_local_shrinks = j.at("tetgen_local_shrinks");
@@ -188,7 +189,7 @@ void write_loop_outputs(const std::string& dir, const Study& st, const LoopOptio
                  {"options",
                   {{"target_error", o.target_error}, {"kappa", o.kappa}, {"max_iterations", o.max_iterations},
                    {"radius_tol", o.radius_tol}, {"volume_tol", o.volume_tol}, {"safety", o.safety},
-                   {"radius_growth", o.radius_growth}, {"curvature_cap", o.curvature_cap}, {"qoi", o.qoi},
+                   {"radius_growth", o.radius_growth}, {"max_elements", o.max_elements}, {"curvature_cap", o.curvature_cap}, {"qoi", o.qoi},
                    {"qoi_tol", o.qoi_tol}, {"smoothness", o.fit.smoothness},
                    {"damping", o.fit.damping}, {"huber", o.fit.huber}}},
                  {"converged", sum.converged},

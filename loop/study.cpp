@@ -296,7 +296,7 @@ Study read_study(const std::string& path) {
   if (const toml::table* t = sub_table(root, "loop", path)) {
     Section s(*t, "[loop]", path, {"target_error", "max_iterations", "zone", "kappa", "r_min", "r_max", "volume_tol",
                                    "radius_tol", "safety", "radius_growth", "curvature_cap", "smoothness", "damping", "huber",
-                                   "output_dir", "region_zones", "qoi", "qoi_tol", "qoi_point"});
+                                   "output_dir", "region_zones", "qoi", "qoi_tol", "qoi_point", "max_elements"});
     Study::Loop& l = st.loop;
     l.target_error = s.number("target_error", l.target_error);
     l.max_iterations = static_cast<int>(s.integer("max_iterations", l.max_iterations));
@@ -348,6 +348,8 @@ Study read_study(const std::string& path) {
     l.volume_tol = s.number("volume_tol", l.volume_tol);
     l.radius_tol = s.number("radius_tol", l.radius_tol);
     l.curvature_cap = s.boolean("curvature_cap", l.curvature_cap);
+    l.max_elements = s.integer("max_elements", l.max_elements);
+    if (l.max_elements < 1000) s.fail_here("[loop] max_elements must be >= 1000");
     l.safety = s.number("safety", l.safety);
     if (!(l.safety > 0 && l.safety <= 1)) s.fail_here("[loop] safety must be in (0, 1]");
     l.radius_growth = s.number("radius_growth", l.radius_growth);

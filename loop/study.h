@@ -32,6 +32,7 @@ struct Study {
   struct Loop {
     double target_error = 0.05, zone = 0.013, kappa = 0.15, r_min = 0, r_max = 0, volume_tol = 0.001, radius_tol = 0.25;
     double safety = 0.8, radius_growth = 2.0;
+    long max_elements = 500000;
     bool curvature_cap = true;
     bool zone_relative = true;
     int max_iterations = 8;

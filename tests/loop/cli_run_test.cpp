@@ -69,6 +69,24 @@ TEST(CliRun, ImpossibleTargetStopsAtTheLimitWithCompleteOutputs) {
     EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
 }
 
+// An impossible target no longer grows the mesh without bound: the size map is capped at
+// [loop] max_elements (the run that found this, 3 iterations at target 0.001 with only the
+// 8x growth limit, was killed by the kernel for memory).
+TEST(CliRun, AnImpossibleTargetCannotGrowTheMeshBeyondMaxElements) {
+  ScratchDir d;
+  write_beam_study(d, "[loop]\ntarget_error = 0.001\nmax_iterations = 3\nmax_elements = 5000\n");
+  const RunResult r = run(quote(FEAPREP_EXE) + " run " + quote(d / "study.toml") + " -o " + quote(d / "out"));
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
+  const auto report = nlohmann::json::parse(slurp(d / "out/report.json"));
+  ASSERT_EQ(report["iterations"].size(), 3u);
+  for (const auto& it : report["iterations"]) {
+    EXPECT_TRUE(it["size_map_capped"].get<bool>());
+    // TetGen may make many more elements than the map asks for (it spread the beam's root
+    // sizes to 57,660 tets for a map of 5,000); the loop meshes again with larger sizes
+    EXPECT_LE(it["tets"].get<long>(), 5000 * 3 / 2) << it.dump();
+  }
+}
+
 // A priori radii per region, and a quantity of interest that must settle too.
 TEST(CliRun, RegionZonesSetTheFirstRadiiAndTheQuantityOfInterestMustSettle) {
   ScratchDir d;

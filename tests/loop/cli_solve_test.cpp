@@ -221,6 +221,8 @@ INSTANTIATE_TEST_SUITE_P(
                  "region_zones names 'nowhere', which is not a [[region]]"},
         BadStudy{"LoopRegionZoneNotALength", "[mesh]", "[loop]\nregion_zones = { root = \"small\" }\n\n[mesh]",
                  "[loop] region_zones.root must be a length or a percentage"},
+        BadStudy{"LoopMaxElementsTooSmall", "[mesh]", "[loop]\nmax_elements = 10\n\n[mesh]",
+                 "[loop] max_elements must be >= 1000"},
         BadStudy{"LoopUnknownQoi", "[mesh]", "[loop]\nqoi = \"stress\"\n\n[mesh]", "[loop] qoi must be one of"},
         BadStudy{"LoopDisplacementQoiWithoutPoint", "[mesh]", "[loop]\nqoi = \"displacement\"\n\n[mesh]",
                  "needs qoi_point"}),
