@@ -104,8 +104,8 @@ target_include_directories(loop_examples_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(loop_examples_tests PRIVATE feaprep_simplify GTest::gtest_main nlohmann_json::nlohmann_json
                       VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
 target_compile_definitions(loop_examples_tests PRIVATE FEAPREP_EXE="$<TARGET_FILE:feaprep>"
-                           FEAPREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(loop_examples_tests feaprep)
+                           FEAPREP_CHECK="$<TARGET_FILE:feaprep_check>" FEAPREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(loop_examples_tests feaprep feaprep_check)
 gtest_discover_tests(loop_examples_tests PROPERTIES LABELS regression TIMEOUT 900)
 
 # The pieces of the adaptive loop (loop/): radius update, size map lookup, curvature, fit, state.

@@ -21,6 +21,7 @@
 
 #include <nlohmann/json.hpp>
 #include <vtkNew.h>
+#include <vtkCell.h>
 #include <vtkPolyData.h>
 #include <vtkXMLPolyDataReader.h>
 
@@ -83,6 +84,42 @@ std::vector<V3> surface_points(const std::string& vtp) {
   return out;
 }
 
+// The invariants of DESIGN.md on the loop's last simplified surface, checked independently
+// with feaprep_check (CGAL): closed, manifold, outward, no self-intersection, every original
+// vertex within its own radius (the iteration's radii file), the volume within tolerance.
+void check_invariants(const std::string& original, const std::string& out_dir, int iteration) {
+  char name[64];
+  std::snprintf(name, sizeof name, "/iter_%03d_", iteration);
+  vtkNew<vtkXMLPolyDataReader> r;
+  r->SetFileName((out_dir + name + "surface.vtp").c_str());
+  r->Update();
+  vtkPolyData* p = r->GetOutput();
+  ASSERT_GT(p->GetNumberOfCells(), 0);
+  const std::string off = out_dir + "/check_surface.off";
+  {
+    std::ofstream o(off);
+    o.precision(17);
+    o << "OFF\n" << p->GetNumberOfPoints() << " " << p->GetNumberOfCells() << " 0\n";
+    for (vtkIdType i = 0; i < p->GetNumberOfPoints(); ++i) {
+      double x[3];
+      p->GetPoint(i, x);
+      o << x[0] << " " << x[1] << " " << x[2] << "\n";
+    }
+    for (vtkIdType c = 0; c < p->GetNumberOfCells(); ++c) {
+      vtkCell* cell = p->GetCell(c);
+      o << "3 " << cell->GetPointId(0) << " " << cell->GetPointId(1) << " " << cell->GetPointId(2) << "\n";
+    }
+  }
+  const RunResult c = run(quote(FEAPREP_CHECK) + " --original " + quote(original) + " --simplified " + quote(off) +
+                          " --radii " + quote(out_dir + name + "radii.txt") + " --volume-tol 0.1% --single-precision");
+  EXPECT_EQ(c.exit_code, 0) << c.out << c.err;
+  const json j = json::parse(c.out);
+  EXPECT_TRUE(j["ok"].get<bool>()) << c.out;
+  std::printf("feaprep_check: ok %d, max distance / radius %.4f\n", j["ok"].get<bool>(),
+              j["max_zone_ratio"].get<double>());
+  fs::remove(off);
+}
+
 // What every converged example must show; returns the report.
 json check_converged_run(const RunResult& r, const std::string& out_dir, double target) {
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
@@ -143,6 +180,7 @@ TEST(LoopExamples, BracketConvergesKeepsTheFilletAndDropsFarDetails) {
   const int last = rep["iterations"].back()["iteration"];
   char name[64];
   std::snprintf(name, sizeof name, "/iter_%03d_", last);
+  check_invariants(kSource + "/examples/bracket/bracket_20k.stl", out, last);
   const TriangleSoup part = read_soup(kSource + "/examples/bracket/bracket_20k.stl");
   const std::vector<double> radii = read_radii(out + name + "radii.txt");
   ASSERT_EQ(radii.size(), part.points.size());
@@ -183,6 +221,7 @@ TEST(LoopExamples, PlateHoleConvergesAndKeepsTheHole) {
   const int last = rep["iterations"].back()["iteration"];
   char name[64];
   std::snprintf(name, sizeof name, "/iter_%03d_", last);
+  check_invariants(kSource + "/examples/plate_hole/plate_20k.stl", out, last);
   const TriangleSoup part = read_soup(kSource + "/examples/plate_hole/plate_20k.stl");
   const std::vector<double> radii = read_radii(out + name + "radii.txt");
   ASSERT_EQ(radii.size(), part.points.size());
