@@ -21,6 +21,7 @@ void ErrorZones::init(const Surface& s, const std::vector<double>& radii) {
 }
 
 void ErrorZones::index_by_face(long n_faces) {
+  compact = false;
   start.assign(n_faces + 1, 0);
   for (int f : face)
     if (f >= 0) ++start[f + 1];
@@ -29,6 +30,24 @@ void ErrorZones::index_by_face(long n_faces) {
   std::vector<int> fill(start.begin(), start.end() - 1);
   for (int z = 0; z < static_cast<int>(face.size()); ++z)
     if (face[z] >= 0) items[fill[face[z]]++] = z;
+}
+
+void ErrorZones::index_faces(const std::vector<int>& faces, long n_faces) {
+  compact = true;
+  slot.resize(n_faces, -1);
+  for (int f : indexed) slot[f] = -1;  // the last pass's set
+  indexed.clear();
+  for (int f : faces)
+    if (slot[f] < 0) slot[f] = static_cast<int>(indexed.size()), indexed.push_back(f);
+  const size_t n = indexed.size();
+  start.assign(n + 1, 0);
+  for (int f : face)
+    if (f >= 0 && slot[f] >= 0) ++start[slot[f] + 1];
+  for (size_t k = 0; k < n; ++k) start[k + 1] += start[k];
+  items.resize(start[n]);
+  std::vector<int> fill(start.begin(), start.end() - 1);
+  for (int z = 0; z < static_cast<int>(face.size()); ++z)
+    if (face[z] >= 0 && slot[face[z]] >= 0) items[fill[slot[face[z]]]++] = z;
 }
 
 double max_zone_use(const Mesh& m, const ErrorZones& zones) {

@@ -23,16 +23,23 @@ struct ErrorZones {
   OpenMesh::Vec3d center(int z) const { return {sphere[4 * z], sphere[4 * z + 1], sphere[4 * z + 2]}; }
   double radius(int z) const { return sphere[4 * z + 3]; }
 
-  // Faces -> active zones, rebuilt once per pass (CSR): zones of face f are
-  // items[start[f] .. start[f+1]).
-  std::vector<int> start, items;
+  // Faces -> active zones, rebuilt once per pass (CSR). Early passes, whose candidates touch
+  // most faces, index every face: the zones of face f, in increasing order, are
+  // items[start[f] .. start[f+1]). Late passes (a few candidates on a part that still numbers
+  // 1.7 million faces) index only the faces they need, through compact slots: s = slot[f],
+  // -1 for a face outside the set.
+  std::vector<int> slot, start, items, indexed;
+  bool compact = false;
 
   void init(const Surface& s, const std::vector<double>& radii);
-  void index_by_face(long n_faces);
+  void index_by_face(long n_faces);                                  // every face
+  void index_faces(const std::vector<int>& faces, long n_faces);     // these faces only
   int zones_on(int f, const int** first) const {
-    if (f + 1 >= static_cast<int>(start.size())) { *first = nullptr; return 0; }
-    *first = items.data() + start[f];
-    return start[f + 1] - start[f];
+    const int s = !compact ? (f + 1 < static_cast<int>(start.size()) ? f : -1)
+                           : (f < static_cast<int>(slot.size()) ? slot[f] : -1);
+    if (s < 0) { *first = nullptr; return 0; }
+    *first = items.data() + start[s];
+    return start[s + 1] - start[s];
   }
 };
 

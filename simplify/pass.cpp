@@ -242,7 +242,16 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
 
   // 2. gather rows; index zones by face; grid for the intersection tests
   t0 = Clock::now();
-  st->zones.index_by_face(static_cast<long>(m.n_faces()));
+  if (static_cast<long>(chosen.size()) * 64 < static_cast<long>(m.n_faces())) {
+    // few candidates: index only the faces whose zones they carry, their rings
+    std::vector<int> ring_faces;
+    ring_faces.reserve(8 * chosen.size());
+    for (int v : chosen)
+      for (auto f : m.vf_range(Mesh::VertexHandle(v))) ring_faces.push_back(f.idx());
+    st->zones.index_faces(ring_faces, static_cast<long>(m.n_faces()));
+  } else {
+    st->zones.index_by_face(static_cast<long>(m.n_faces()));
+  }
   PassCandidates pc;
   gather_candidates(s, st->zones, chosen, survey.allowed, st->threads, &pc);
   // The grid is rebuilt (on demand, st->query_grid) when its faces have grown (4x fewer faces:
