@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <memory>
 #include <set>
+#include <unordered_map>
 
 #include "common/atomic_file.h"
 #include "common/error.h"
@@ -63,30 +64,51 @@ std::unique_ptr<Surface> tagged_original(const Study& st, const Part& p) {
 }
 
 // Shrinks the radii of the original vertices near the faces TetGen names (crossing faces of
-// the simplified surface): within twice the largest radius of the faces' corners, x 0.5.
-// Returns how many radii shrank.
-long shrink_near(const std::vector<int>& faces, const fea::TriSurface& tri, const Part& p, double r_min,
-                 std::vector<double>* radii) {
+// the simplified surface `tri`, made from `simplified`): within twice the largest radius of
+// the faces' corners, x 0.5. Returns how many radii shrank. The balls go into a hash grid of
+// cells as large as the largest reach, so each original vertex looks at 27 cells.
+long shrink_near(const std::vector<int>& faces, const fea::TriSurface& tri, const Surface& simplified, const Part& p,
+                 double r_min, std::vector<double>* radii) {
+  FEAPREP_ASSERT(simplified.mesh.n_vertices() == tri.points.size());
   std::vector<std::pair<V3, double>> balls;  // centre, reach
+  double cell = 0;
   for (int f : faces)
     for (int a = 0; a < 3; ++a) {
-      const V3& x = tri.points[tri.faces[f][a]];
-      double r = 0;  // the corner is an original vertex: find its radius
-      for (size_t i = 0; i < p.soup.points.size(); ++i)
-        if (p.soup.points[i] == x) r = (*radii)[i];
-      balls.push_back({x, 2 * std::max(r, r_min)});
+      const int q = tri.faces[f][a];  // to_tri_surface numbers the (garbage-collected) vertices in order
+      const int orig = simplified.mesh.property(simplified.original_vertex, Mesh::VertexHandle(q));
+      const double reach = 2 * std::max((*radii)[orig], r_min);
+      balls.push_back({tri.points[q], reach});
+      cell = std::max(cell, reach);
     }
+  auto key = [](long i, long j, long k) { return (i * 73856093L) ^ (j * 19349663L) ^ (k * 83492791L); };
+  auto index = [&](double x) { return static_cast<long>(std::floor(x / cell)); };
+  std::unordered_map<long, std::vector<int>> grid;
+  for (size_t b = 0; b < balls.size(); ++b)
+    grid[key(index(balls[b].first[0]), index(balls[b].first[1]), index(balls[b].first[2]))].push_back(static_cast<int>(b));
   long n = 0;
-  for (size_t i = 0; i < p.soup.points.size(); ++i)
-    for (const auto& [c, reach] : balls) {
-      const V3& x = p.soup.points[i];
-      const double d2 = (x[0] - c[0]) * (x[0] - c[0]) + (x[1] - c[1]) * (x[1] - c[1]) + (x[2] - c[2]) * (x[2] - c[2]);
-      if (d2 <= reach * reach) {
-        (*radii)[i] = std::max(r_min, 0.5 * (*radii)[i]);
-        ++n;
-        break;
-      }
+  for (size_t i = 0; i < p.soup.points.size(); ++i) {
+    const V3& x = p.soup.points[i];
+    const long ci = index(x[0]), cj = index(x[1]), ck = index(x[2]);
+    bool near = false;
+    for (long di = -1; di <= 1 && !near; ++di)
+      for (long dj = -1; dj <= 1 && !near; ++dj)
+        for (long dk = -1; dk <= 1 && !near; ++dk) {
+          auto it = grid.find(key(ci + di, cj + dj, ck + dk));
+          if (it == grid.end()) continue;
+          for (int b : it->second) {
+            const V3& c = balls[b].first;
+            const double d2 = (x[0] - c[0]) * (x[0] - c[0]) + (x[1] - c[1]) * (x[1] - c[1]) + (x[2] - c[2]) * (x[2] - c[2]);
+            if (d2 <= balls[b].second * balls[b].second) {
+              near = true;
+              break;
+            }
+          }
+        }
+    if (near) {
+      (*radii)[i] = std::max(r_min, 0.5 * (*radii)[i]);
+      ++n;
     }
+  }
   return n;
 }
 
@@ -127,7 +149,8 @@ struct Shape {
 };
 
 // Test hook: FEAPREP_FAULT_TETGEN=N[@K] makes N meshing attempts fail, from iteration K
-// (default 1) on, as if TetGen had refused the surface.
+// (default 1) on, as if TetGen had refused the surface; with FEAPREP_FAULT_TETGEN_NAMES set
+// as well, as if it had named faces 0 and 1 as crossing.
 struct TetGenFaults {
   long left = 0, from = 1;
   TetGenFaults() {
@@ -198,9 +221,11 @@ Shape simplify_and_mesh(const Study& st, const LoopOptions& o, const Part& part,
                     it + "TetGen refused the simplified surface " + std::to_string(attempt + 1) + " times, last: " +
                         e.reason() + " (the radii were shrunk each time; try a smaller [loop] zone)");
       ++rec->tetgen_retries;
-      const std::vector<int> named = fea::crossing_faces(tri);
-      if (!named.empty() && named.size() <= 200) {
-        rec->tetgen_local_shrinks += shrink_near(named, tri, part, r_min, &radii);
+      // (the tests' fault injection can make TetGen "name" faces 0 and 1)
+      const std::vector<int> named =
+          std::getenv("FEAPREP_FAULT_TETGEN_NAMES") ? std::vector<int>{0, 1} : fea::crossing_faces(tri);
+      if (!named.empty() && named.size() <= 1000) {
+        rec->tetgen_local_shrinks += shrink_near(named, tri, *out.surface, part, r_min, &radii);
         progress(it + "TetGen refused the simplified surface (" + e.reason() + "); shrinking the radii around " +
                      std::to_string(named.size()) + " faces it names",
                  false);

@@ -129,6 +129,29 @@ TEST(CliRun, TetGenRefusalsAreRetriedAndReported) {
   ASSERT_GE(report["iterations"].size(), 1u);
   EXPECT_EQ(report["iterations"][0]["tetgen_retries"].get<int>(), 2);
 
+  // TetGen naming faces: only the radii around them shrink (halved), the rest stay
+  ScratchDir n;
+  write_beam_study(n, "[loop]\ntarget_error = 0.2\nmax_iterations = 1\nzone = 0.05\n");
+  const RunResult named = run("FEAPREP_FAULT_TETGEN=1 FEAPREP_FAULT_TETGEN_NAMES=1 " + quote(FEAPREP_EXE) + " run " +
+                              quote(n / "study.toml") + " -o " + quote(n / "out"));
+  EXPECT_TRUE(named.exit_code == 0 || named.exit_code == 3) << named.out << named.err;
+  EXPECT_NE(named.out.find("shrinking the radii around 2 faces it names"), std::string::npos) << named.out;
+  const auto rn = nlohmann::json::parse(slurp(n / "out/report.json"));
+  const long shrunk = rn["iterations"][0]["tetgen_local_shrinks"].get<long>();
+  std::ifstream radii(n / "out/iter_001_radii.txt");
+  std::string line;
+  long halved = 0, kept = 0;
+  while (std::getline(radii, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    const double r = std::stod(line);
+    if (std::abs(r - 0.025) < 1e-12) ++halved;
+    else if (std::abs(r - 0.05) < 1e-12) ++kept;
+    else ADD_FAILURE() << "radius " << r;
+  }
+  EXPECT_GT(shrunk, 0);
+  EXPECT_EQ(halved, shrunk);
+  EXPECT_GT(kept, 10 * halved);  // local: most radii untouched
+
   ScratchDir e;
   write_beam_study(e, "[loop]\ntarget_error = 0.001\nmax_iterations = 2\n");
   const std::string run_e = quote(FEAPREP_EXE) + " run " + quote(e / "study.toml") + " -o " + quote(e / "out");
