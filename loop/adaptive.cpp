@@ -52,6 +52,7 @@ struct Part {
   double diag = 0, r_min = 0, r_max = 0;
   std::vector<std::pair<int, int>> edges;  // of the original mesh
   std::vector<double> curvature;           // across smooth edges (empty: no curvature cap)
+  std::unique_ptr<Surface> tagged;         // the original, region-tagged, for reading only
   std::string units;
 };
 
@@ -146,6 +147,7 @@ struct Shape {
   std::unique_ptr<Surface> surface;
   fea::TetMesh mesh;
   std::vector<double> radii;  // those the surface was simplified with
+  fea::TriSurface tri;        // the surface as TetGen took it
 };
 
 // Test hook: FEAPREP_FAULT_TETGEN=N[@K] makes N meshing attempts fail, from iteration K
@@ -189,7 +191,7 @@ Shape simplify_and_mesh(const Study& st, const LoopOptions& o, const Part& part,
              false);
     t = Clock::now();
     progress(it + "meshing with TetGen", true);
-    const fea::TriSurface tri = to_tri_surface(*out.surface, st.surface);
+    fea::TriSurface tri = to_tri_surface(*out.surface, st.surface);
     fea::MeshOptions mo = st.mesh;
     if (!sizes.empty()) {
       // the size map, given at the new surface's points; TetGen interpolates it inside
@@ -213,6 +215,7 @@ Shape simplify_and_mesh(const Study& st, const LoopOptions& o, const Part& part,
       }
       rec->t_mesh += since(t);
       out.radii = std::move(radii);
+      out.tri = std::move(tri);
       return out;
     } catch (const Error& e) {
       rec->t_mesh += since(t);
@@ -245,11 +248,11 @@ bool is_converged(const IterationRecord& r, const LoopOptions& o) {
 
 // The first iteration's radii: [loop] zone everywhere, region_zones on their regions' vertices
 // (the smallest wins).
-std::vector<double> initial_radii(const Study& st, const Part& part, const LoopOptions& o, double r_min, double r_max) {
+std::vector<double> initial_radii(const Part& part, const LoopOptions& o, double r_min, double r_max) {
   std::vector<double> radii(part.soup.points.size(),
                             std::clamp(o.zone_relative ? o.zone * part.diag : o.zone, r_min, r_max));
   if (o.region_zones.empty()) return radii;
-  const std::unique_ptr<Surface> s = tagged_original(st, part);
+  const Surface* s = part.tagged.get();
   std::vector<double> region_radius(s->region_names.size(), 0);
   for (const auto& z : o.region_zones)
     for (size_t r = 0; r < s->region_names.size(); ++r)
@@ -290,6 +293,7 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
     part.edges.assign(edge_set.begin(), edge_set.end());
   }
   if (o.curvature_cap) part.curvature = smooth_curvature(part.soup.points, part.soup.faces);
+  part.tagged = tagged_original(st, part);
   part.units = "length " + st.length_unit + ", force " + st.force_unit + ", stress " + st.force_unit + "/" +
                st.length_unit + "^2";
   auto backend = kernels::make_cpu_backend(st.solver.threads);
@@ -318,7 +322,7 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
     sum.resumed_from = done;
     progress("resuming after iteration " + std::to_string(done) + " of the run in " + o.out_dir, false);
   } else {
-    state.radii = initial_radii(st, part, o, r_min, r_max);
+    state.radii = initial_radii(part, o, r_min, r_max);
   }
 
   TetGenFaults faults;
@@ -382,7 +386,7 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
     progress(line, false);
 
     {
-      const fea::TriSurface tri = to_tri_surface(simplified, st.surface);
+      const fea::TriSurface& tri = shape.tri;
       const std::vector<double> dv = local_volume_change(part.soup.points, part.soup.faces, tri.points, tri.faces);
       write_surface_vtp(simplified, used, o.out_dir + "/" + iteration_file(k, "surface.vtp"), {}, {{"volume_change", &dv}});
     }
@@ -418,7 +422,7 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
     RadiusFitOptions fo = fit;
     if (rec.size_map_kept) fo.damping = 0;
     const std::vector<double> fitted = fit_radii(target, used, part.edges, fo, &rec.fit);
-    write_surface_vtp(*tagged_original(st, part), used, o.out_dir + "/" + iteration_file(k, "zones.vtp"),
+    write_surface_vtp(*part.tagged, used, o.out_dir + "/" + iteration_file(k, "zones.vtp"),
                       {{"target_radius", &target}, {"fitted_radius", &fitted}});
     RadiusUpdateSummary us;
     std::vector<double> next = update_radii(used, fitted, uo, &state.update, &us);
@@ -484,7 +488,7 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
   }
 
   if (o.reference) {
-    sum.reference = analyse_reference(st, *tagged_original(st, part), state.sizes, sum.iterations.back(),
+    sum.reference = analyse_reference(st, *part.tagged, state.sizes, sum.iterations.back(),
                                       o.target_error, part.units, o.out_dir + "/reference_volume.vtu", progress);
     sum.seconds = since(t0);
     write_loop_outputs(o.out_dir, st, o, sum);

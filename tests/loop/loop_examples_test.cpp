@@ -84,12 +84,18 @@ std::vector<V3> surface_points(const std::string& vtp) {
   return out;
 }
 
+// OUT_DIR/iter_NNN_ : where an iteration's files start.
+std::string iteration_prefix(const std::string& out_dir, int iteration) {
+  char name[64];
+  std::snprintf(name, sizeof name, "/iter_%03d_", iteration);
+  return out_dir + name;
+}
+
 // The invariants of DESIGN.md on the loop's last simplified surface, checked independently
 // with feaprep_check (CGAL): closed, manifold, outward, no self-intersection, every original
 // vertex within its own radius (the iteration's radii file), the volume within tolerance.
 void check_invariants(const std::string& original, const std::string& out_dir, int iteration) {
-  char name[64];
-  std::snprintf(name, sizeof name, "/iter_%03d_", iteration);
+  const std::string name = iteration_prefix("", iteration);
   vtkNew<vtkXMLPolyDataReader> r;
   r->SetFileName((out_dir + name + "surface.vtp").c_str());
   r->Update();
@@ -178,8 +184,7 @@ TEST(LoopExamples, BracketConvergesKeepsTheFilletAndDropsFarDetails) {
   const json rep = check_converged_run(r, out, 0.1);
   ASSERT_FALSE(rep["iterations"].empty());
   const int last = rep["iterations"].back()["iteration"];
-  char name[64];
-  std::snprintf(name, sizeof name, "/iter_%03d_", last);
+  const std::string name = iteration_prefix("", last);
   check_invariants(kSource + "/examples/bracket/bracket_20k.stl", out, last);
   const TriangleSoup part = read_soup(kSource + "/examples/bracket/bracket_20k.stl");
   const std::vector<double> radii = read_radii(out + name + "radii.txt");
@@ -219,8 +224,7 @@ TEST(LoopExamples, PlateHoleConvergesAndKeepsTheHole) {
   const json rep = check_converged_run(r, out, 0.05);
   ASSERT_FALSE(rep["iterations"].empty());
   const int last = rep["iterations"].back()["iteration"];
-  char name[64];
-  std::snprintf(name, sizeof name, "/iter_%03d_", last);
+  const std::string name = iteration_prefix("", last);
   check_invariants(kSource + "/examples/plate_hole/plate_20k.stl", out, last);
   const TriangleSoup part = read_soup(kSource + "/examples/plate_hole/plate_20k.stl");
   const std::vector<double> radii = read_radii(out + name + "radii.txt");
@@ -281,8 +285,7 @@ TEST(LoopExamples, ResumeAfterAKillEqualsAnUninterruptedRun) {
     for (const char* key : {"faces", "tets", "dofs", "eta", "compliance", "max_von_mises", "max_radius_change"})
       EXPECT_EQ(a["iterations"][k][key], b["iterations"][k][key]) << key << " at iteration " << k + 1;
   const int last = a["iterations"].back()["iteration"];
-  char name[64];
-  std::snprintf(name, sizeof name, "/iter_%03d_", last);
+  const std::string name = iteration_prefix("", last);
   for (const char* f : {"volume.vtu", "surface.vtp", "radii.txt", "state.bin"})
     EXPECT_EQ(slurp(whole + name + f), slurp(killed + name + f)) << f << " differs";
   // a resumed run that had converged has nothing left to do, and says so
