@@ -17,6 +17,18 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   add_compile_options(-Wno-restrict)
 endif()
 
+# Sanitizer builds (issue 7): FEAPREP_SANITIZE=address,undefined or thread instruments every
+# target; scripts/sanitize.sh builds and runs the suite that way. System libraries (OpenMesh,
+# VTK, TetGen, CHOLMOD) are not instrumented; their inline header code is.
+set(FEAPREP_SANITIZE "" CACHE STRING "Sanitizers to build with (address,undefined | thread); empty: none")
+if(FEAPREP_SANITIZE)
+  add_compile_options(-fsanitize=${FEAPREP_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${FEAPREP_SANITIZE})
+  add_compile_definitions(FEAPREP_SANITIZED)
+endif()
+# libFuzzer targets (tests/fuzz): clang only; scripts in tests/fuzz/ build and run them.
+option(FEAPREP_BUILD_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
+
 option(FEAPREP_BUILD_TESTS "Build the test suite (needs CGAL, GoogleTest)" ON)
 option(FEAPREP_BUILD_BENCH "Build the benchmarks in tests/bench (needs meshoptimizer, Google Benchmark)" ON)
 
@@ -39,4 +51,6 @@ add_subdirectory(loop)
 if(FEAPREP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+elseif(FEAPREP_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

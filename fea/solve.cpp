@@ -175,7 +175,7 @@ Solution solve(const TetMesh& m, const Model& model, const SolveOptions& o, Solv
     for (const auto& f : free) list += (list.empty() ? "" : ", ") + f;
     throw Error("solve", model.source, "", -1,
                 "the constraints leave " + std::to_string(free.size()) +
-                    " rigid-body motion(s) free, so the system is singular: " + list);
+                    " rigid-body motion(s) free, so the system is singular (hold more components in [[fixed]]): " + list);
   }
   std::vector<AppliedLoad> applied;
   const Eigen::VectorXd f = load_vector(m, model, &applied);

@@ -22,6 +22,7 @@ struct RunArgs {
 
 int run(const RunArgs& a) {
   const Study st = read_study(a.study);
+  require_surface(st);
   LoopOptions o;
   o.target_error = st.loop.target_error;
   o.max_iterations = a.max_iterations > 0 ? a.max_iterations : st.loop.max_iterations;

@@ -70,6 +70,7 @@ nlohmann::json to_json(const Study& st, const std::string& out, const fea::MeshS
 
 int run(const SolveArgs& a) {
   Study st = read_study(a.study);
+  require_surface(st);
   if (!a.surface.empty()) st.surface = a.surface;
   std::string out = a.out.empty() ? st.output : a.out;
   if (out.empty()) out = (std::filesystem::path(a.study).replace_extension(".vtu")).string();

@@ -2,6 +2,7 @@
 #include "loop/study.h"
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <set>
 
@@ -40,9 +41,12 @@ class Section {
   double number(const std::string& key, double fallback) const {
     const toml::node* n = t_.get(key);
     if (!n) return fallback;
-    if (auto v = n->value_exact<double>()) return *v;
-    if (auto v = n->value_exact<int64_t>()) return static_cast<double>(*v);
-    fail(*n, name_ + "." + key + " must be a number");
+    double x = 0;
+    if (auto v = n->value_exact<double>()) x = *v;
+    else if (auto w = n->value_exact<int64_t>()) x = static_cast<double>(*w);
+    else fail(*n, name_ + "." + key + " must be a number");
+    if (!std::isfinite(x)) fail(*n, name_ + "." + key + " must be a finite number (TOML's inf and nan are not)");
+    return x;
   }
   double required_number(const std::string& key) const {
     if (!has(key)) fail_here(name_ + " needs '" + key + "'");
@@ -51,7 +55,12 @@ class Section {
   long integer(const std::string& key, long fallback) const {
     const toml::node* n = t_.get(key);
     if (!n) return fallback;
-    if (auto v = n->value_exact<int64_t>()) return static_cast<long>(*v);
+    // every integer of the study is a count or a size that fits 32 bits: larger values are
+    // typos, and would wrap when stored
+    if (auto v = n->value_exact<int64_t>()) {
+      if (*v < INT32_MIN || *v > INT32_MAX) fail(*n, name_ + "." + key + " is out of range (" + std::to_string(*v) + ")");
+      return static_cast<long>(*v);
+    }
     fail(*n, name_ + "." + key + " must be an integer");
   }
   bool boolean(const std::string& key, bool fallback) const {
@@ -118,6 +127,8 @@ std::string resolve(const std::string& study, const std::string& p) {
 RegionSelector read_region(const toml::table& t, const std::string& file) {
   Section s(t, "[[region]]", file, {"name", "plane", "box", "cylinder", "sphere", "cone"});
   RegionSelector r;
+  r.source = file;
+  r.line = static_cast<long>(t.source().begin.line);
   r.name = s.string("name", "");
   if (r.name.empty()) s.fail_here("[[region]] needs a 'name'");
   int kinds = 0;
@@ -163,6 +174,12 @@ RegionSelector read_region(const toml::table& t, const std::string& file) {
 
 }  // namespace
 
+void require_surface(const Study& st) {
+  if (!std::filesystem::is_regular_file(st.surface))
+    throw Error("study", st.path, "line", st.surface_line,
+                "[model] surface does not exist (looked for " + st.surface + ")");
+}
+
 Study read_study(const std::string& path) {
   Study st;
   st.path = path;
@@ -183,11 +200,23 @@ Study read_study(const std::string& path) {
     Section s(*model, "[model]", path, {"surface", "name"});
     st.surface = resolve(path, s.string("surface", ""));
     if (st.surface.empty()) s.fail_here("[model] needs 'surface'");
+    st.surface_line = static_cast<long>(s.node("surface").source().begin.line);
   }
-  if (const toml::table* u = sub_table(root, "units", path)) {
+  {
+    // required: a modulus means nothing without its units, and guessing MPa for Pa is a
+    // factor of 10^6 in every stress
+    const toml::table* u = sub_table(root, "units", path);
+    if (!u) throw Error("study", path, "", -1, "missing [units] (with length = \"mm\" and force = \"N\", say): E, loads and results are in these units");
     Section s(*u, "[units]", path, {"length", "force"});
-    st.length_unit = s.string("length", st.length_unit);
-    st.force_unit = s.string("force", st.force_unit);
+    if (!s.has("length")) s.fail_here("[units] needs 'length' (one of mm, cm, m, in, ft)");
+    if (!s.has("force")) s.fail_here("[units] needs 'force' (one of N, kN, MN, lbf, kip)");
+    st.length_unit = s.string("length", "");
+    st.force_unit = s.string("force", "");
+    static const std::set<std::string> lengths = {"mm", "cm", "m", "in", "ft"}, forces = {"N", "kN", "MN", "lbf", "kip"};
+    if (!lengths.count(st.length_unit))
+      s.fail(s.node("length"), "unknown length unit '" + st.length_unit + "' (use mm, cm, m, in or ft)");
+    if (!forces.count(st.force_unit))
+      s.fail(s.node("force"), "unknown force unit '" + st.force_unit + "' (use N, kN, MN, lbf or kip)");
   }
   const toml::table* mat = sub_table(root, "material", path);
   if (!mat) throw Error("study", path, "", -1, "missing [material] (with E and nu)");
@@ -239,6 +268,10 @@ Study read_study(const std::string& path) {
     if (s.has("force")) l.kind = fea::Load::Kind::Force, l.vector = s.vec3("force", {});
     if (s.has("traction")) l.kind = fea::Load::Kind::Traction, l.vector = s.vec3("traction", {});
     if (s.has("pressure")) l.kind = fea::Load::Kind::Pressure, l.value = s.number("pressure", 0);
+    for (const fea::Constraint& c : st.model.constraints)
+      if (c.region == l.region && c.fix[0] && c.fix[1] && c.fix[2])
+        s.fail(s.node("region"), "[[load]] on '" + l.region + "': the region is fixed in all components by a [[fixed]], "
+                                 "so the load would go straight into the support");
     st.model.loads.push_back(l);
   }
   if (const toml::table* g = sub_table(root, "gravity", path)) {

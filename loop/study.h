@@ -18,6 +18,7 @@ namespace feaprep {
 struct Study {
   std::string path;                 // the study file
   std::string surface;              // [model] surface, resolved against the study's folder
+  long surface_line = -1;           // its line in the study (for messages)
   std::string output;               // [output] file (.vtu), resolved likewise; may be empty
   std::string length_unit = "mm", force_unit = "N";  // [units]; stress = force / length^2
   std::vector<RegionSelector> regions;  // [[region]]
@@ -55,6 +56,10 @@ struct Study {
 
 // Throws Error("study", path, "line", N, reason).
 Study read_study(const std::string& path);
+
+// Throws Error("study", ...) naming the line of [model] surface when that file does not
+// exist (separate from read_study so that the parser can be fuzzed without a part).
+void require_surface(const Study& st);
 
 // Largest tet volume for a target edge length h: the volume of a regular tet of edge h,
 // h^3 / (6 sqrt 2).

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages feaprep needs (only those missing) and builds it with CMake
-# into build/ (override with BUILD_DIR). Called by example.sh and test.sh; safe to re-run.
+# into build/ (override with BUILD_DIR). Called by example.sh, test.sh and the sanitizer and
+# fuzz scripts; safe to re-run.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${BUILD_DIR:-$here/build}"
@@ -25,6 +26,9 @@ packages=(
   libceres-dev           # fitting the error-zone radii in the adaptive loop
   calculix-ccx           # CalculiX: the independent solver the tests compare against
 )
+# extra packages a caller needs (the fuzz and sanitizer scripts: clang's runtimes)
+read -r -a extra <<<"${FEAPREP_EXTRA_PACKAGES:-}"
+packages+=("${extra[@]}")
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -38,5 +42,7 @@ if ((${#missing[@]})); then
   DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq "${missing[@]}" >/dev/null
 fi
 
+# FEAPREP_SETUP_INSTALL_ONLY=1: packages only (the caller configures its own build)
+[ -n "${FEAPREP_SETUP_INSTALL_ONLY:-}" ] && exit 0
 cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$build" -j"$(nproc)"

@@ -149,11 +149,19 @@ TriangleSoup read_soup(const std::string& path) {
   omerr().disable();
   omout().disable();
   omlog().disable();
-  const bool ok = OpenMesh::IO::IOManager().read(path, importer, opt);
+  bool ok = false;
+  std::string why;
+  try {
+    ok = OpenMesh::IO::IOManager().read(path, importer, opt);
+  } catch (const std::bad_alloc&) {
+    why = ": out of memory while reading";  // the prescan bounds the counts; this is a last guard
+  } catch (const std::exception& e) {
+    why = std::string(": ") + e.what();
+  }
   omerr().enable();
   omout().enable();
   omlog().enable();
-  if (!ok) fail("cannot parse the file as " + ext.substr(1) + " (OpenMesh's reader failed)");
+  if (!ok) fail("cannot parse the file as " + ext.substr(1) + " (OpenMesh's reader failed" + why + ")");
   return soup;
 }
 

@@ -151,7 +151,9 @@ std::vector<long> tag_regions(Surface* s, const std::vector<RegionSelector>& sel
   }
   for (size_t r = 0; r < selectors.size(); ++r)
     if (counts[r + 1] == 0)
-      throw Error("regions", "", "", -1, "region '" + selectors[r].name + "' selects no face");
+      throw Error(selectors[r].source.empty() ? "regions" : "study", selectors[r].source,
+                  selectors[r].line >= 0 ? "line" : "", selectors[r].line,
+                  "region '" + selectors[r].name + "' selects no face of the part");
   return counts;
 }
 

@@ -23,6 +23,10 @@ struct RegionSelector {
   // NormalCone: direction n, half-angle r in degrees.
   std::array<double, 3> p{0, 0, 0}, q{0, 0, 0}, n{0, 0, 1};
   double r = 0, tol = 0;
+  // where it was defined, for messages: a study file and the line of its [[region]]
+  // (empty and -1 for a --region option)
+  std::string source;
+  long line = -1;
 };
 
 // Parses "NAME=KIND:v1,v2,..." where KIND and its numbers are

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -41,29 +42,89 @@ std::string join(const std::vector<long>& v) {
   return s;
 }
 
+// A whole token that is a decimal integer (no sign check); false for anything else.
+bool parse_integer(const std::string& tok, long* out) {
+  if (tok.empty()) return false;
+  char* end = nullptr;
+  errno = 0;
+  *out = std::strtol(tok.c_str(), &end, 10);
+  return end != tok.c_str() && *end == '\0' && errno == 0;
+}
+
+// One OBJ index (1-based, or negative: counted back from the last one defined) into a list
+// that has n entries so far; -1 when it is 0 or not a number.
+long obj_index(const std::string& tok, long n) {
+  long i = 0;
+  if (!parse_integer(tok, &i) || i == 0) return -1;
+  return i < 0 ? n + i : i - 1;
+}
+
+// OBJ, strictly enough that OpenMesh's reader only ever sees well-formed records (it asserts
+// on some malformed faces, e.g. "f /1 2 3", and silently misreads others, e.g. "f %1 2 3").
 void scan_obj(const std::string& path) {
   std::ifstream in(path);
   std::string line, key;
-  long nv = 0, tri = 0;
+  long nv = 0, nt = 0, nn = 0, tri = 0, line_no = 0;
+  auto bad_line = [&](const std::string& why) { fail(path, "line", line_no, why); };
   while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const auto hash = line.find('#');
+    if (hash != std::string::npos) line.erase(hash);
     std::istringstream ss(line);
     if (!(ss >> key)) continue;
     if (key == "v") {
       std::string t;
-      for (int c = 0; c < 3; ++c) {
-        if (!(ss >> t)) fail(path, "vertex", nv, "fewer than three coordinates");
-        check_coordinate(path, nv, t);
-      }
+      int c = 0;
+      for (; ss >> t; ++c) check_coordinate(path, nv, t);  // x y z [w] or x y z r g b
+      if (c < 3) fail(path, "vertex", nv, "fewer than three coordinates");
       ++nv;
+    } else if (key == "vt" || key == "vn") {
+      std::string t;
+      while (ss >> t) {
+        char* end = nullptr;
+        const double x = std::strtod(t.c_str(), &end);
+        if (end == t.c_str() || *end != '\0' || !std::isfinite(x)) bad_line("'" + key + "' value '" + t + "' is not a finite number");
+      }
+      ++(key == "vt" ? nt : nn);
     } else if (key == "f") {
       std::vector<long> idx;
       std::string t;
       while (ss >> t) {
-        const long i = std::strtol(t.c_str(), nullptr, 10);  // "i/t/n": the vertex comes first
-        idx.push_back(i < 0 ? nv + i : i - 1);               // negative: relative to the end
+        // "v", "v/t", "v/t/n" or "v//n"
+        std::string part[3];
+        int parts = 0;
+        for (size_t start = 0;; ++parts) {
+          const size_t slash = t.find('/', start);
+          if (parts == 3) bad_line("face corner '" + t + "' has more than three parts");
+          part[parts] = t.substr(start, slash == std::string::npos ? std::string::npos : slash - start);
+          if (slash == std::string::npos) {
+            ++parts;
+            break;
+          }
+          start = slash + 1;
+        }
+        long first = 0;
+        if (!parse_integer(part[0], &first) || first == 0)
+          bad_line("face corner '" + t + "' does not start with a vertex index");
+        const long v = first < 0 ? nv + first : first - 1;
+        if (parts >= 2 && !part[1].empty()) {
+          const long ti = obj_index(part[1], nt);
+          if (ti < 0 || ti >= nt) bad_line("face corner '" + t + "': texture coordinate index out of range (" + std::to_string(nt) + " defined)");
+        }
+        if (parts == 3) {
+          const long ni = obj_index(part[2], nn);
+          if (ni < 0 || ni >= nn) bad_line("face corner '" + t + "': normal index out of range (" + std::to_string(nn) + " defined)");
+        }
+        idx.push_back(v);
       }
-      if (idx.size() >= 3 && has_repeat(idx)) fail(path, "face", tri, "repeated vertex (" + join(idx) + ")");
-      tri += std::max<long>(1, static_cast<long>(idx.size()) - 2);
+      for (long v : idx)  // OpenMesh would dereference a vertex that is not there (yet)
+        if (v < 0 || v >= nv)
+          fail(path, "face", tri, "vertex index out of range (" + std::to_string(v) + ", " + std::to_string(nv) +
+                                      " vertices defined before this face)");
+      if (idx.size() < 3) fail(path, "face", tri, "fewer than three vertices");
+      if (has_repeat(idx)) fail(path, "face", tri, "repeated vertex (" + join(idx) + ")");
+      tri += static_cast<long>(idx.size()) - 2;
     }
   }
 }
@@ -112,7 +173,17 @@ void check_stl(const std::string& path, std::uintmax_t size) {
 }
 
 // ASCII OFF: the header's counts must be met by the data lines that follow.
-void check_off(const std::string& path) {
+void check_off(const std::string& path, std::uintmax_t size) {
+  {
+    // OpenMesh's OFF reader takes a '#' line after the first for data (a comment before the
+    // counts made it allocate without bound): refuse comments rather than misread them
+    std::ifstream c(path);
+    std::string line;
+    for (long n = 1; std::getline(c, line); ++n)
+      if (n > 1 && line.find('#') != std::string::npos)
+        fail(path, "line " + std::to_string(n) + ": a comment ('#') after the first line; OpenMesh's OFF reader does "
+                   "not skip comments, remove them");
+  }
   std::ifstream in(path);
   std::string line;
   if (!data_line(in, &line)) fail(path, "no faces: the file is empty");
@@ -120,92 +191,63 @@ void check_off(const std::string& path) {
   std::string magic;
   h >> magic;
   if (magic.find("OFF") == std::string::npos) fail(path, "not an OFF file: first line is '" + line + "'");
-  if (magic.find("BINARY") != std::string::npos) return;  // OpenMesh checks its own sizes
+  // OpenMesh's binary OFF reader trusts its counts; binary OFF is rare enough to refuse
+  if (magic.find("BINARY") != std::string::npos) fail(path, "binary OFF is not supported (use ASCII OFF, PLY or STL)");
   long nv = -1, nf = -1;
-  if (!(h >> nv >> nf)) {
+  std::string rest;
+  if (h >> rest)  // OpenMesh reads the counts from the second line only
+    fail(path, "line 1: '" + line + "': put the counts on a line of their own after '" + magic + "' (OpenMesh's reader expects them there)");
+  {
     if (!data_line(in, &line)) fail(path, "truncated: no vertex and face counts");
     std::istringstream c(line);
     if (!(c >> nv >> nf)) fail(path, "bad counts line '" + line + "'");
   }
   if (nv < 0 || nf < 0) fail(path, "negative vertex or face count");
+  // every vertex and face takes a line of at least two bytes
+  if (static_cast<std::uintmax_t>(nv) > size || static_cast<std::uintmax_t>(nf) > size)
+    fail(path, "truncated: the header declares " + std::to_string(nv) + " vertices and " + std::to_string(nf) +
+                   " faces, more than a file of " + std::to_string(size) + " bytes can hold");
   long lines = 0;
   while (lines < nv + nf && data_line(in, &line)) ++lines;
   if (lines < nv + nf)
     fail(path, "truncated: the header declares " + std::to_string(nv) + " vertices and " +
                    std::to_string(nf) + " faces, the file has only " + std::to_string(lines) + " data lines");
+  if (data_line(in, &line))
+    fail(path, "the file goes on after the " + std::to_string(nv) + " vertices and " + std::to_string(nf) +
+                   " faces its header declares (wrong counts?)");
 }
 
-// A PLY header: its format and its elements with their property names, in order.
-struct PlyElement {
-  std::string name;
-  long count = 0;
-  std::vector<std::string> props;
-};
-struct PlyHeader {
-  bool ascii = false;
-  std::vector<PlyElement> elements;
-};
-// Reads the header from `in` (positioned at the start); `in` is left at the first data line.
-PlyHeader read_ply_header(std::istream& in, const std::string& path) {
-  PlyHeader h;
-  std::string line;
-  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) fail(path, "not a PLY file (no 'ply' magic)");
-  while (std::getline(in, line)) {
-    std::istringstream w(line);
-    std::string key;
-    w >> key;
-    if (key == "format") {
-      std::string f;
-      w >> f;
-      h.ascii = f == "ascii";
-    } else if (key == "element") {
-      PlyElement e;
-      w >> e.name >> e.count;
-      h.elements.push_back(e);
-    } else if (key == "property" && !h.elements.empty()) {
-      std::string type, name;
-      w >> type;
-      if (type == "list") w >> type >> type;
-      w >> name;
-      h.elements.back().props.push_back(name);
-    } else if (key == "end_header") {
-      break;
-    }
-  }
-  return h;
-}
-
-// ASCII PLY: the element counts must be met by the lines that follow.
-void check_ply(const std::string& path) {
-  std::ifstream in(path);
-  const PlyHeader h = read_ply_header(in, path);
-  if (!h.ascii) return;  // binary PLY: OpenMesh's reader checks the stream
-  long total = 0;
-  for (const auto& e : h.elements) total += e.count;
-  std::string line;
-  long lines = 0;
-  while (lines < total && std::getline(in, line))
-    if (line.find_first_not_of(" \t\r") != std::string::npos) ++lines;
-  if (lines < total)
-    fail(path, "truncated: the header declares " + std::to_string(total) + " element lines, the file has " +
-                   std::to_string(lines));
-}
-
-// One "k i1 .. ik" face record (OFF and PLY): an error if it repeats a vertex; advances the
-// triangle count *tri by the triangles it will become.
-void scan_face_record(const std::string& path, std::istream& ss, long* tri) {
+// One "k i1 .. ik [colour...]" face record (OFF and ASCII PLY) of a file with nv vertices:
+// an error unless k >= 3, the k indices are integers in [0, nv) and distinct, and anything
+// after them is a number; advances the triangle count *tri by the triangles it will become.
+// (OpenMesh's readers take k and the indices on trust: a negative k allocated gigabytes.)
+void scan_face_record(const std::string& path, std::istream& ss, long nv, long* tri) {
+  std::string t;
   long k = 0;
-  ss >> k;
-  std::vector<long> idx(std::max(0L, k));
-  for (auto& v : idx) ss >> v;
-  if (k >= 3 && has_repeat(idx)) fail(path, "face", *tri, "repeated vertex (" + join(idx) + ")");
-  *tri += std::max(1L, k - 2);
+  if (!(ss >> t) || !parse_integer(t, &k)) fail(path, "face", *tri, "face record does not start with its vertex count");
+  if (k < 3) fail(path, "face", *tri, "fewer than three vertices (" + std::to_string(k) + ")");
+  std::vector<long> idx;
+  for (long j = 0; j < k; ++j) {
+    long v = 0;
+    if (!(ss >> t)) fail(path, "face", *tri, "face record declares " + std::to_string(k) + " vertices, the line holds " + std::to_string(j));
+    if (!parse_integer(t, &v)) fail(path, "face", *tri, "vertex index '" + t + "' is not an integer");
+    if (v < 0 || v >= nv)
+      fail(path, "face", *tri, "vertex index out of range (" + std::to_string(v) + ", the file has " + std::to_string(nv) + " vertices)");
+    idx.push_back(v);
+  }
+  while (ss >> t) {
+    char* end = nullptr;
+    std::strtod(t.c_str(), &end);
+    if (end == t.c_str() || *end != '\0') fail(path, "face", *tri, "unexpected '" + t + "' after the vertex indices");
+  }
+  if (has_repeat(idx)) fail(path, "face", *tri, "repeated vertex (" + join(idx) + ")");
+  *tri += k - 2;
 }
 
 void scan_off(const std::string& path) {
   std::ifstream in(path);
   std::string line;
-  if (!data_line(in, &line) || line.find("BINARY") != std::string::npos) return;
+  if (!data_line(in, &line)) return;
   std::istringstream h(line);
   std::string magic;
   long nv = -1, nf = -1;
@@ -218,15 +260,15 @@ void scan_off(const std::string& path) {
   for (long i = 0; i < nv && data_line(in, &line); ++i) {
     std::istringstream ss(line);
     std::string t;
-    for (int c = 0; c < 3; ++c) {
-      if (!(ss >> t)) fail(path, "vertex", i, "fewer than three coordinates");
-      check_coordinate(path, i, t);
-    }
+    int c = 0;
+    for (; ss >> t; ++c) check_coordinate(path, i, t);  // x y z, then (COFF, NOFF, ...) normal or colour
+    if (c < 3) fail(path, "vertex", i, "fewer than three coordinates");
+    if (c > 3 && magic == "OFF") fail(path, "vertex", i, "more than three coordinates in a plain OFF file");
   }
   long tri = 0;
   for (long f = 0; f < nf && data_line(in, &line); ++f) {
     std::istringstream ss(line);
-    scan_face_record(path, ss, &tri);
+    scan_face_record(path, ss, nv, &tri);
   }
 }
 
@@ -270,38 +312,14 @@ void scan_stl(const std::string& path) {
   finish_facet();
 }
 
-void scan_ply(const std::string& path) {
-  std::ifstream in(path);
-  const PlyHeader header = read_ply_header(in, path);
-  const std::vector<PlyElement>& elements = header.elements;
-  std::string line;
-  const bool ascii = header.ascii;
-  if (!ascii) return;
-  long tri = 0;
-  for (const PlyElement& e : elements) {
-    for (long i = 0; i < e.count && std::getline(in, line); ++i) {
-      std::istringstream ss(line);
-      if (e.name == "vertex") {
-        std::string t;
-        for (const auto& p : e.props) {
-          if (!(ss >> t)) break;
-          if (p == "x" || p == "y" || p == "z") check_coordinate(path, i, t);
-        }
-      } else if (e.name == "face") {
-        scan_face_record(path, ss, &tri);
-      }
-    }
-  }
-}
-
 }  // namespace
 
 void check_structure(const std::string& path, std::uintmax_t size) {
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
   if (ext == ".stl") check_stl(path, size);
-  if (ext == ".off") check_off(path);
-  if (ext == ".ply") check_ply(path);
+  if (ext == ".off") check_off(path, size);
+  if (ext == ".ply") check_ply_file(path, size);  // ply_prescan.cpp: structure and records
 }
 
 void prescan_text_mesh(const std::string& path) {
@@ -310,7 +328,6 @@ void prescan_text_mesh(const std::string& path) {
   if (ext == ".obj") scan_obj(path);
   else if (ext == ".off") scan_off(path);
   else if (ext == ".stl") scan_stl(path);
-  else if (ext == ".ply") scan_ply(path);
 }
 
 }  // namespace feaprep

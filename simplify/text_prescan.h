@@ -14,8 +14,13 @@ namespace feaprep {
 // triangle count): throws Error("read", path, "", -1, "truncated: ..." / "... triangle count").
 void check_structure(const std::string& path, std::uintmax_t size);
 
+// A PLY file, ASCII or binary, walked against its header (ply_prescan.cpp): a malformed
+// header, counts the data do not meet, faces with fewer than three distinct vertices or
+// indices out of range are errors. Called by check_structure.
+void check_ply_file(const std::string& path, std::uintmax_t size);
+
 // Throws Error("validate", path, "vertex"/"face", index, reason) for the first problem in an
-// ASCII .obj, .off, .stl or .ply file; does nothing for binary files. Face indices count
+// ASCII .obj, .off or .stl file; does nothing for binary files. Face indices count
 // triangles in file order (a polygon counts as its fan triangles), as validate_soup does.
 void prescan_text_mesh(const std::string& path);
 

@@ -4,6 +4,7 @@ include(GoogleTest)
 
 add_subdirectory(check)
 add_subdirectory(bad_input)
+add_subdirectory(fuzz)
 
 # Where the optional extra parts live (../shared/data beside the checkout); tests skip
 # cleanly when it is absent.

@@ -19,6 +19,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
@@ -333,6 +334,140 @@ TEST(BadInputCatalogue, Loads) {
   for (const auto& e : fs::directory_iterator(files_dir(), ec))
     EXPECT_TRUE(names.count(e.path().filename())) << e.path() << " is not in catalogue.tsv";
   EXPECT_FALSE(ec) << files_dir() << ": " << ec.message();
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------
+// Bad study files: `feaprep solve STUDY` on every row of studies.tsv (make_studies.py),
+// run in a scratch copy of studies/ so that nothing lands in the source tree.
+//
+//   bad study: exit code 1 (docs/bad-input.md); stderr is one line naming the study file,
+//              "line N: " when the row gives a line, the key or table, and the reason;
+//              the folder holds nothing new afterwards (no result, no temporary).
+//   control:   exits 0 and writes its [output] file.
+namespace {
+
+struct StudyCase {
+  std::string file, reason, key, description;
+  long long line = -1;
+  int row = 0;
+  bool good() const { return reason == "-"; }
+};
+void PrintTo(const StudyCase& c, std::ostream* os) { *os << c.file; }
+
+fs::path studies_dir() { return bad_input_dir() / "studies"; }
+
+std::vector<StudyCase> load_studies() {
+  std::vector<StudyCase> cases;
+  std::ifstream in(bad_input_dir() / "studies.tsv");
+  if (!in) {
+    catalogue_errors().push_back("cannot open studies.tsv");
+    return cases;
+  }
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (line.empty() || line[0] == '#') continue;
+    const auto f = split_tabs(line);
+    if (f.size() != 5) {
+      catalogue_errors().push_back("studies.tsv:" + std::to_string(number) + ": expected 5 fields");
+      continue;
+    }
+    StudyCase c{f[0], f[1], f[2], f[4], std::strtoll(f[3].c_str(), nullptr, 10), number};
+    cases.push_back(c);
+  }
+  return cases;
+}
+
+const std::vector<StudyCase>& studies() {
+  static const std::vector<StudyCase> cases = load_studies();
+  return cases;
+}
+
+class StudyFixture : public ::testing::TestWithParam<StudyCase> {
+ protected:
+  void SetUp() override {
+    std::string tmpl = ::testing::TempDir() + "feaprep_bad_study_XXXXXX";
+    std::vector<char> buf(tmpl.begin(), tmpl.end());
+    buf.push_back('\0');
+    ASSERT_NE(mkdtemp(buf.data()), nullptr);
+    work_ = fs::path(buf.data());
+    fs::create_directories(work_ / "logs");
+    fs::create_directories(work_ / "study");
+    for (const auto& e : fs::directory_iterator(studies_dir())) fs::copy(e.path(), work_ / "study" / e.path().filename());
+  }
+  void TearDown() override {
+    if (HasFailure()) {
+      std::cout << "[ kept     ] " << work_.string() << "\n";
+    } else {
+      std::error_code ec;
+      fs::remove_all(work_, ec);
+    }
+  }
+  fs::path work_;
+};
+
+TEST_P(StudyFixture, Solve) {
+  const StudyCase& c = GetParam();
+  SCOPED_TRACE("studies.tsv:" + std::to_string(c.row) + ": " + c.file + ": " + c.description);
+  const fs::path dir = work_ / "study";
+  const std::vector<std::string> before = entries_of(dir);
+  const std::string cmd = "cd " + shell_quote(dir.string()) + " && " + shell_quote(feaprep_exe()) + " solve " +
+                          shell_quote(c.file) + " </dev/null >" + shell_quote((work_ / "logs/out.txt").string()) +
+                          " 2>" + shell_quote((work_ / "logs/err.txt").string());
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status)) << "feaprep was killed";
+  const int code = WEXITSTATUS(status);
+  const std::string err = slurp(work_ / "logs/err.txt");
+  const std::string shown = "\n  stderr: [" + err + "]";
+  if (c.good()) {
+    EXPECT_EQ(code, 0) << shown;
+    EXPECT_TRUE(fs::is_regular_file(dir / "beam_result.vtu")) << shown;
+    return;
+  }
+  EXPECT_EQ(code, 1) << "a bad study exits 1" << shown;
+  std::vector<std::string> after = entries_of(dir);
+  std::sort(after.begin(), after.end());
+  std::vector<std::string> expected = before;
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(after, expected) << "the study's folder must hold nothing new";
+  ASSERT_FALSE(err.empty()) << shown;
+  const std::string line = err.substr(0, err.size() - 1);
+  EXPECT_EQ(line.find('\n'), std::string::npos) << "stderr must be one line" << shown;
+  EXPECT_NE(line.find(c.file + ": "), std::string::npos) << "must name the study file" << shown;
+  if (c.line >= 0) {
+    EXPECT_NE(line.find(": line " + std::to_string(c.line) + ": "), std::string::npos) << "line" << shown;
+  }
+  if (c.key != "-") {
+    EXPECT_NE(line.find(c.key), std::string::npos) << "must name '" << c.key << "'" << shown;
+  }
+  EXPECT_NE(line.find(c.reason), std::string::npos) << "reason '" << c.reason << "'" << shown;
+}
+
+INSTANTIATE_TEST_SUITE_P(Studies, StudyFixture, ::testing::ValuesIn(studies()),
+                         [](const ::testing::TestParamInfo<StudyCase>& info) { return test_name(info.param.file); });
+GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(StudyFixture);
+
+// The study catalogue: at least 15 bad studies, the kinds issue 7 names among them, and
+// every file of studies/ listed.
+TEST(BadStudyCatalogue, CoversTheKinds) {
+  std::set<std::string> names;
+  int bad = 0;
+  for (const auto& c : studies()) {
+    names.insert(c.file);
+    bad += !c.good();
+    EXPECT_TRUE(fs::is_regular_file(studies_dir() / c.file)) << c.file;
+  }
+  EXPECT_GE(bad, 15);
+  for (const char* kind : {"unknown_key.toml", "wrong_type_number.toml", "missing_region.toml",
+                           "region_selects_nothing.toml", "load_on_fixed_region.toml", "units_missing.toml"})
+    EXPECT_TRUE(names.count(kind)) << kind;
+  for (const auto& e : fs::directory_iterator(studies_dir()))
+    if (e.path().extension() == ".toml") {
+      EXPECT_TRUE(names.count(e.path().filename())) << e.path() << " not in studies.tsv";
+    }
 }
 
 }  // namespace

@@ -1,0 +1,293 @@
+// ply_prescan.cpp: a PLY file checked against its header, strictly, before OpenMesh reads it.
+// OpenMesh's PLY reader trusts the header (a mangled header line crashed it in can_u_read)
+// and the counts of the data; this walks the whole file once, ASCII or binary, so that the
+// reader only ever sees a file that is exactly what its header says.
+//
+//   ply
+//   format ascii|binary_little_endian|binary_big_endian 1.0
+//   { comment ... | obj_info ... | element NAME COUNT | property TYPE NAME
+//     | property list COUNT_TYPE INDEX_TYPE NAME }
+//   end_header
+//
+// Required: an element "vertex" with properties x, y, z and an element "face" with a list
+// property vertex_indices (or vertex_index), vertex before face. Face lists must have at
+// least three distinct indices in [0, vertex count). Errors name the header line, or the
+// face (counted in triangles, as validation does) or vertex.
+#include "simplify/text_prescan.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "common/error.h"
+
+namespace feaprep {
+namespace {
+
+[[noreturn]] void fail_read(const std::string& path, const std::string& why) { throw Error("read", path, "", -1, why); }
+[[noreturn]] void fail_at(const std::string& path, const char* element, long index, const std::string& why) {
+  throw Error("validate", path, element, index, why);
+}
+
+// Byte size of a PLY scalar type; 0 for an unknown name.
+int type_size(const std::string& t) {
+  static const std::map<std::string, int> sizes = {
+      {"char", 1},  {"uchar", 1},  {"int8", 1},   {"uint8", 1},  {"short", 2},   {"ushort", 2},
+      {"int16", 2}, {"uint16", 2}, {"int", 4},    {"uint", 4},   {"int32", 4},   {"uint32", 4},
+      {"float", 4}, {"float32", 4}, {"double", 8}, {"float64", 8}};
+  auto it = sizes.find(t);
+  return it == sizes.end() ? 0 : it->second;
+}
+bool is_float_type(const std::string& t) { return t == "float" || t == "float32" || t == "double" || t == "float64"; }
+bool is_signed_type(const std::string& t) { return t == "char" || t == "int8" || t == "short" || t == "int16" || t == "int" || t == "int32"; }
+
+struct Property {
+  std::string name, type;       // type: the value type (of a list: its entries)
+  std::string count_type;       // lists only
+  bool list() const { return !count_type.empty(); }
+};
+struct Element {
+  std::string name;
+  long long count = 0;
+  std::vector<Property> props;
+};
+struct Header {
+  enum class Format { Ascii, LittleEndian, BigEndian } format = Format::Ascii;
+  std::vector<Element> elements;
+  std::streamoff data_start = 0;
+};
+
+Header read_header(std::istream& in, const std::string& path, std::uintmax_t size) {
+  Header h;
+  std::string line;
+  long line_no = 0;
+  bool format_seen = false;
+  auto bad = [&](const std::string& why) {
+    fail_read(path, "PLY header line " + std::to_string(line_no) + ": " + why);
+  };
+  auto next_line = [&]() {
+    if (!std::getline(in, line)) return false;
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    return true;
+  };
+  if (!next_line() || line != "ply") fail_read(path, "not a PLY file (the first line is not 'ply')");
+  for (;;) {
+    if (!next_line()) fail_read(path, "truncated: the PLY header has no end_header line");
+    std::istringstream w(line);
+    std::string key;
+    w >> key;
+    if (key == "end_header") break;
+    if (key == "comment" || key == "obj_info") continue;
+    std::vector<std::string> words;
+    for (std::string t; w >> t;) words.push_back(t);
+    if (key == "format") {
+      if (format_seen || !h.elements.empty()) bad("'format' must come once, before the elements");
+      if (words.size() != 2 || words[1] != "1.0") bad("expected 'format ascii|binary_little_endian|binary_big_endian 1.0'");
+      if (words[0] == "ascii") h.format = Header::Format::Ascii;
+      else if (words[0] == "binary_little_endian") h.format = Header::Format::LittleEndian;
+      else if (words[0] == "binary_big_endian") h.format = Header::Format::BigEndian;
+      else bad("unknown format '" + words[0] + "'");
+      format_seen = true;
+    } else if (key == "element") {
+      if (!format_seen) bad("'element' before 'format'");
+      char* end = nullptr;
+      if (words.size() != 2) bad("expected 'element NAME COUNT'");
+      errno = 0;
+      const long long n = std::strtoll(words[1].c_str(), &end, 10);
+      if (end == words[1].c_str() || *end || errno || n < 0) bad("element count '" + words[1] + "' is not a count");
+      // every element takes at least one byte of data (two in ASCII): a larger count is a lie
+      if (static_cast<std::uintmax_t>(n) > size) bad("element '" + words[0] + "' count " + words[1] + " exceeds the file size");
+      for (const auto& e : h.elements)
+        if (e.name == words[0]) bad("element '" + words[0] + "' declared twice");
+      h.elements.push_back({words[0], n, {}});
+    } else if (key == "property") {
+      if (h.elements.empty()) bad("'property' before any 'element'");
+      Property p;
+      if (words.size() == 4 && words[0] == "list") {
+        p.count_type = words[1];
+        p.type = words[2];
+        p.name = words[3];
+        if (!type_size(p.count_type) || is_float_type(p.count_type)) bad("list count type '" + p.count_type + "' is not an integer type");
+      } else if (words.size() == 2) {
+        p.type = words[0];
+        p.name = words[1];
+      } else {
+        bad("expected 'property TYPE NAME' or 'property list COUNT_TYPE TYPE NAME'");
+      }
+      if (!type_size(p.type)) bad("unknown property type '" + p.type + "'");
+      for (const auto& q : h.elements.back().props)
+        if (q.name == p.name) bad("property '" + p.name + "' declared twice");
+      h.elements.back().props.push_back(p);
+    } else {
+      bad("unexpected '" + line.substr(0, 40) + "'");
+    }
+  }
+  if (!format_seen) fail_read(path, "the PLY header has no 'format' line");
+  for (const auto& e : h.elements)
+    if (e.props.empty()) fail_read(path, "PLY element '" + e.name + "' has no properties");
+  h.data_start = in.tellg();
+  return h;
+}
+
+// Positions of what the readers need: vertex x/y/z, face vertex_indices.
+struct Layout {
+  int vertex = -1, face = -1, face_list = -1;
+};
+Layout check_layout(const Header& h, const std::string& path) {
+  Layout l;
+  for (size_t i = 0; i < h.elements.size(); ++i) {
+    if (h.elements[i].name == "vertex") l.vertex = static_cast<int>(i);
+    if (h.elements[i].name == "face") l.face = static_cast<int>(i);
+  }
+  if (l.vertex < 0) fail_read(path, "the PLY header declares no 'vertex' element");
+  if (l.face < 0) fail_read(path, "no faces: the PLY header declares no 'face' element");
+  if (l.face < l.vertex) fail_read(path, "the PLY 'face' element comes before 'vertex'");
+  for (const char* c : {"x", "y", "z"}) {
+    const auto& props = h.elements[l.vertex].props;
+    auto it = std::find_if(props.begin(), props.end(), [&](const Property& p) { return p.name == c && !p.list(); });
+    if (it == props.end()) fail_read(path, std::string("the PLY vertex element has no property '") + c + "'");
+  }
+  const auto& fp = h.elements[l.face].props;
+  for (size_t j = 0; j < fp.size(); ++j)
+    if (fp[j].list() && (fp[j].name == "vertex_indices" || fp[j].name == "vertex_index")) l.face_list = static_cast<int>(j);
+  if (l.face_list < 0) fail_read(path, "the PLY face element has no list property vertex_indices");
+  if (is_float_type(h.elements[l.face].props[l.face_list].type)) fail_read(path, "PLY vertex_indices must be integers");
+  return l;
+}
+
+// Checks one face's indices; counts its triangles.
+void check_face(const std::string& path, std::vector<long long>& idx, long long nv, long* tri) {
+  if (idx.size() < 3) fail_at(path, "face", *tri, "fewer than three vertices (" + std::to_string(idx.size()) + ")");
+  for (long long v : idx)
+    if (v < 0 || v >= nv)
+      fail_at(path, "face", *tri, "vertex index out of range (" + std::to_string(v) + ", the file has " + std::to_string(nv) + " vertices)");
+  std::vector<long long> sorted = idx;
+  std::sort(sorted.begin(), sorted.end());
+  if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) {
+    std::string list;
+    for (long long v : idx) list += (list.empty() ? "" : " ") + std::to_string(v);
+    fail_at(path, "face", *tri, "repeated vertex (" + list + ")");
+  }
+  *tri += static_cast<long>(idx.size()) - 2;
+}
+
+void walk_ascii(std::istream& in, const Header& h, const Layout& l, const std::string& path) {
+  const long long nv = h.elements[l.vertex].count;
+  long tri = 0;
+  std::string line, t;
+  for (size_t ei = 0; ei < h.elements.size(); ++ei) {
+    const Element& e = h.elements[ei];
+    for (long long i = 0; i < e.count; ++i) {
+      do {
+        if (!std::getline(in, line))
+          fail_read(path, "truncated: the header declares " + std::to_string(e.count) + " " + e.name + " elements, the file ends at " + std::to_string(i));
+      } while (line.find_first_not_of(" \t\r") == std::string::npos);
+      std::istringstream ss(line);
+      auto number = [&](const Property& p, bool integer) {
+        const long at = static_cast<long>(i);
+        if (!(ss >> t)) {
+          if (static_cast<int>(ei) == l.face) fail_at(path, "face", tri, "the line ends before property '" + p.name + "'");
+          fail_at(path, "vertex", at, e.name + " line ends before property '" + p.name + "'");
+        }
+        char* end = nullptr;
+        errno = 0;
+        const double x = integer ? static_cast<double>(std::strtoll(t.c_str(), &end, 10)) : std::strtod(t.c_str(), &end);
+        if (end == t.c_str() || *end || (integer && errno)) {
+          if (static_cast<int>(ei) == l.face) fail_at(path, "face", tri, "'" + t + "' is not a valid " + p.name);
+          fail_at(path, "vertex", at, "'" + t + "' is not a valid " + p.name);
+        }
+        if (static_cast<int>(ei) == l.vertex && (p.name == "x" || p.name == "y" || p.name == "z") && !std::isfinite(x))
+          fail_at(path, "vertex", at, "coordinate is not finite (" + t + ")");
+        return x;
+      };
+      for (size_t pj = 0; pj < e.props.size(); ++pj) {
+        const Property& p = e.props[pj];
+        if (!p.list()) {
+          number(p, !is_float_type(p.type));
+          continue;
+        }
+        const double k = number(p, true);
+        if (k < 0) fail_read(path, e.name + " " + std::to_string(i) + ": negative list length");
+        std::vector<long long> idx;
+        for (long long j = 0; j < static_cast<long long>(k); ++j) idx.push_back(static_cast<long long>(number(p, !is_float_type(p.type))));
+        if (static_cast<int>(ei) == l.face && static_cast<int>(pj) == l.face_list) check_face(path, idx, nv, &tri);
+      }
+      if (ss >> t) {
+        if (static_cast<int>(ei) == l.face) fail_at(path, "face", tri, "unexpected '" + t + "' after the face's properties");
+        fail_at(path, "vertex", static_cast<long>(i), "unexpected '" + t + "' after the " + e.name + "'s properties");
+      }
+    }
+  }
+}
+
+void walk_binary(std::istream& in, const Header& h, const Layout& l, const std::string& path, std::uintmax_t size) {
+  const bool big = h.format == Header::Format::BigEndian;
+  const long long nv = h.elements[l.vertex].count;
+  std::uintmax_t pos = static_cast<std::uintmax_t>(h.data_start);
+  long tri = 0;
+  std::vector<char> buf;
+  // reads one integer of type t at the stream position
+  auto read_int = [&](const std::string& t, const std::string& what) -> long long {
+    const int n = type_size(t);
+    if (pos + n > size) fail_read(path, "truncated: the binary PLY ends inside " + what);
+    unsigned char b[8] = {};
+    in.read(reinterpret_cast<char*>(b), n);
+    pos += n;
+    if (big) std::reverse(b, b + n);
+    std::uint64_t u = 0;
+    for (int k = n - 1; k >= 0; --k) u = (u << 8) | b[k];
+    if (is_signed_type(t) && n < 8 && (u >> (8 * n - 1)) & 1) u |= ~std::uint64_t{0} << (8 * n);  // sign-extend
+    return static_cast<long long>(u);
+  };
+  auto skip = [&](std::uintmax_t n, const std::string& what) {
+    if (n > size || pos + n > size) fail_read(path, "truncated: the binary PLY ends inside " + what);
+    in.seekg(static_cast<std::streamoff>(n), std::ios::cur);
+    pos += n;
+  };
+  for (size_t ei = 0; ei < h.elements.size(); ++ei) {
+    const Element& e = h.elements[ei];
+    for (long long i = 0; i < e.count; ++i) {
+      const std::string what = e.name + " " + std::to_string(i) + " of " + std::to_string(e.count);
+      for (size_t pj = 0; pj < e.props.size(); ++pj) {
+        const Property& p = e.props[pj];
+        if (!p.list()) {
+          skip(type_size(p.type), what);
+          continue;
+        }
+        const long long k = read_int(p.count_type, what);
+        if (k < 0) fail_read(path, what + ": negative list length");
+        if (static_cast<int>(ei) == l.face && static_cast<int>(pj) == l.face_list) {
+          if (static_cast<std::uintmax_t>(k) > size) fail_read(path, "truncated: the binary PLY ends inside " + what);
+          std::vector<long long> idx;
+          for (long long j = 0; j < k; ++j) idx.push_back(read_int(p.type, what));
+          check_face(path, idx, nv, &tri);
+        } else {
+          skip(static_cast<std::uintmax_t>(k) * type_size(p.type), what);
+        }
+      }
+    }
+  }
+  if (pos != size)
+    fail_read(path, "binary PLY: " + std::to_string(size - pos) + " bytes after the last element (the header's counts do not match the data)");
+}
+
+}  // namespace
+
+void check_ply_file(const std::string& path, std::uintmax_t size) {
+  std::ifstream in(path, std::ios::binary);
+  const Header h = read_header(in, path, size);
+  const Layout l = check_layout(h, path);
+  if (h.format == Header::Format::Ascii) walk_ascii(in, h, l, path);
+  else walk_binary(in, h, l, path, size);
+}
+
+}  // namespace feaprep
