@@ -2,6 +2,7 @@
 // both are contained here (see FIELD-NOTES on its codes and its -o2 node order).
 #include "fea/mesher.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -68,21 +69,29 @@ std::string MeshOptions::switches() const {
 
 namespace {
 
-// TetGen prints with printf; while it runs, stdout goes to stderr (or nowhere useful).
-class StdoutToStderr {
+// TetGen prints with printf, also when it fails ("Found two facets intersect each other...");
+// while it runs, stdout goes to /dev/null: its findings reach the user as our one-line error
+// (which names the faces), and --json output stays clean.
+class QuietStdout {
  public:
-  StdoutToStderr() {
+  QuietStdout() {
     std::fflush(stdout);
     saved_ = ::dup(1);
-    ::dup2(2, 1);
+    const int null = ::open("/dev/null", O_WRONLY);
+    if (null >= 0) {
+      ::dup2(null, 1);
+      ::close(null);
+    }
   }
-  ~StdoutToStderr() {
+  ~QuietStdout() {
     std::fflush(stdout);
     if (saved_ >= 0) {
       ::dup2(saved_, 1);
       ::close(saved_);
     }
   }
+  QuietStdout(const QuietStdout&) = delete;
+  QuietStdout& operator=(const QuietStdout&) = delete;
 
  private:
   int saved_ = -1;
@@ -315,7 +324,7 @@ std::vector<int> crossing_faces(const TriSurface& s) {
   fill_input(s, &in);
   char sw[] = "pdzQ";
   try {
-    StdoutToStderr quiet_stdout;
+    QuietStdout quiet_stdout;
     tetrahedralize(sw, &in, &out);
   } catch (int) {
     return {};
@@ -365,7 +374,7 @@ TetMesh mesh_surface(const TriSurface& s, const MeshOptions& o, MeshSummary* sum
   if (sized) fill_background(o.size, &bg);
   std::string sw = o.switches();
   try {
-    StdoutToStderr quiet_stdout;
+    QuietStdout quiet_stdout;
     tetrahedralize(sw.data(), &in, &out, nullptr, sized ? &bg : nullptr);
   } catch (int code) {
     std::string reason = tetgen_reason(code);

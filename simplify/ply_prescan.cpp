@@ -77,6 +77,10 @@ Header read_header(std::istream& in, const std::string& path, std::uintmax_t siz
     if (!std::getline(in, line)) return false;
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.size() > 1000) {
+      if (line_no == 1) fail_read(path, "not a PLY file (the first line is not 'ply')");
+      bad("longer than 1000 characters: not a PLY header line");
+    }
     return true;
   };
   if (!next_line() || line != "ply") fail_read(path, "not a PLY file (the first line is not 'ply')");
@@ -95,7 +99,7 @@ Header read_header(std::istream& in, const std::string& path, std::uintmax_t siz
       if (words[0] == "ascii") h.format = Header::Format::Ascii;
       else if (words[0] == "binary_little_endian") h.format = Header::Format::LittleEndian;
       else if (words[0] == "binary_big_endian") h.format = Header::Format::BigEndian;
-      else bad("unknown format '" + words[0] + "'");
+      else bad("unknown format '" + excerpt(words[0]) + "'");
       format_seen = true;
     } else if (key == "element") {
       if (!format_seen) bad("'element' before 'format'");
@@ -103,11 +107,11 @@ Header read_header(std::istream& in, const std::string& path, std::uintmax_t siz
       if (words.size() != 2) bad("expected 'element NAME COUNT'");
       errno = 0;
       const long long n = std::strtoll(words[1].c_str(), &end, 10);
-      if (end == words[1].c_str() || *end || errno || n < 0) bad("element count '" + words[1] + "' is not a count");
+      if (end == words[1].c_str() || *end || errno || n < 0) bad("element count '" + excerpt(words[1]) + "' is not a count");
       // every element takes at least one byte of data (two in ASCII): a larger count is a lie
-      if (static_cast<std::uintmax_t>(n) > size) bad("element '" + words[0] + "' count " + words[1] + " exceeds the file size");
+      if (static_cast<std::uintmax_t>(n) > size) bad("element '" + excerpt(words[0]) + "' count " + words[1] + " exceeds the file size");
       for (const auto& e : h.elements)
-        if (e.name == words[0]) bad("element '" + words[0] + "' declared twice");
+        if (e.name == words[0]) bad("element '" + excerpt(words[0]) + "' declared twice");
       h.elements.push_back({words[0], n, {}});
     } else if (key == "property") {
       if (h.elements.empty()) bad("'property' before any 'element'");
@@ -116,24 +120,24 @@ Header read_header(std::istream& in, const std::string& path, std::uintmax_t siz
         p.count_type = words[1];
         p.type = words[2];
         p.name = words[3];
-        if (!type_size(p.count_type) || is_float_type(p.count_type)) bad("list count type '" + p.count_type + "' is not an integer type");
+        if (!type_size(p.count_type) || is_float_type(p.count_type)) bad("list count type '" + excerpt(p.count_type) + "' is not an integer type");
       } else if (words.size() == 2) {
         p.type = words[0];
         p.name = words[1];
       } else {
         bad("expected 'property TYPE NAME' or 'property list COUNT_TYPE TYPE NAME'");
       }
-      if (!type_size(p.type)) bad("unknown property type '" + p.type + "'");
+      if (!type_size(p.type)) bad("unknown property type '" + excerpt(p.type) + "'");
       for (const auto& q : h.elements.back().props)
-        if (q.name == p.name) bad("property '" + p.name + "' declared twice");
+        if (q.name == p.name) bad("property '" + excerpt(p.name) + "' declared twice");
       h.elements.back().props.push_back(p);
     } else {
-      bad("unexpected '" + line.substr(0, 40) + "'");
+      bad("unexpected '" + excerpt(line) + "'");
     }
   }
   if (!format_seen) fail_read(path, "the PLY header has no 'format' line");
   for (const auto& e : h.elements)
-    if (e.props.empty()) fail_read(path, "PLY element '" + e.name + "' has no properties");
+    if (e.props.empty()) fail_read(path, "PLY element '" + excerpt(e.name) + "' has no properties");
   h.data_start = in.tellg();
   return h;
 }
@@ -195,18 +199,18 @@ void walk_ascii(std::istream& in, const Header& h, const Layout& l, const std::s
       auto number = [&](const Property& p, bool integer) {
         const long at = static_cast<long>(i);
         if (!(ss >> t)) {
-          if (static_cast<int>(ei) == l.face) fail_at(path, "face", tri, "the line ends before property '" + p.name + "'");
-          fail_at(path, "vertex", at, e.name + " line ends before property '" + p.name + "'");
+          if (static_cast<int>(ei) == l.face) fail_at(path, "face", tri, "the line ends before property '" + excerpt(p.name) + "'");
+          fail_at(path, "vertex", at, e.name + " line ends before property '" + excerpt(p.name) + "'");
         }
         char* end = nullptr;
         errno = 0;
         const double x = integer ? static_cast<double>(std::strtoll(t.c_str(), &end, 10)) : std::strtod(t.c_str(), &end);
         if (end == t.c_str() || *end || (integer && errno)) {
-          if (static_cast<int>(ei) == l.face) fail_at(path, "face", tri, "'" + t + "' is not a valid " + p.name);
-          fail_at(path, "vertex", at, "'" + t + "' is not a valid " + p.name);
+          if (static_cast<int>(ei) == l.face) fail_at(path, "face", tri, "'" + excerpt(t) + "' is not a valid " + p.name);
+          fail_at(path, "vertex", at, "'" + excerpt(t) + "' is not a valid " + p.name);
         }
         if (static_cast<int>(ei) == l.vertex && (p.name == "x" || p.name == "y" || p.name == "z") && !std::isfinite(x))
-          fail_at(path, "vertex", at, "coordinate is not finite (" + t + ")");
+          fail_at(path, "vertex", at, "coordinate is not finite (" + excerpt(t) + ")");
         return x;
       };
       for (size_t pj = 0; pj < e.props.size(); ++pj) {
@@ -222,8 +226,8 @@ void walk_ascii(std::istream& in, const Header& h, const Layout& l, const std::s
         if (static_cast<int>(ei) == l.face && static_cast<int>(pj) == l.face_list) check_face(path, idx, nv, &tri);
       }
       if (ss >> t) {
-        if (static_cast<int>(ei) == l.face) fail_at(path, "face", tri, "unexpected '" + t + "' after the face's properties");
-        fail_at(path, "vertex", static_cast<long>(i), "unexpected '" + t + "' after the " + e.name + "'s properties");
+        if (static_cast<int>(ei) == l.face) fail_at(path, "face", tri, "unexpected '" + excerpt(t) + "' after the face's properties");
+        fail_at(path, "vertex", static_cast<long>(i), "unexpected '" + excerpt(t) + "' after the " + excerpt(e.name) + "'s properties");
       }
     }
   }

@@ -17,6 +17,14 @@
 #include "common/error.h"
 
 namespace feaprep {
+
+std::string excerpt(const std::string& s) {
+  std::string out;
+  for (size_t i = 0; i < s.size() && i < 40; ++i) out += (s[i] >= 32 && s[i] < 127) ? s[i] : '?';
+  if (s.size() > 40) out += "...";
+  return out;
+}
+
 namespace {
 
 [[noreturn]] void fail(const std::string& path, const char* element, long index, const std::string& why) {
@@ -27,8 +35,8 @@ namespace {
 void check_coordinate(const std::string& path, long vertex, const std::string& tok) {
   char* end = nullptr;
   const double x = std::strtod(tok.c_str(), &end);
-  if (end == tok.c_str() || *end != '\0') fail(path, "vertex", vertex, "coordinate '" + tok + "' is not a number");
-  if (!std::isfinite(x)) fail(path, "vertex", vertex, "coordinate is not finite (" + tok + ")");
+  if (end == tok.c_str() || *end != '\0') fail(path, "vertex", vertex, "coordinate '" + excerpt(tok) + "' is not a number");
+  if (!std::isfinite(x)) fail(path, "vertex", vertex, "coordinate is not finite (" + excerpt(tok) + ")");
 }
 
 bool has_repeat(std::vector<long> v) {
@@ -84,7 +92,7 @@ void scan_obj(const std::string& path) {
       while (ss >> t) {
         char* end = nullptr;
         const double x = std::strtod(t.c_str(), &end);
-        if (end == t.c_str() || *end != '\0' || !std::isfinite(x)) bad_line("'" + key + "' value '" + t + "' is not a finite number");
+        if (end == t.c_str() || *end != '\0' || !std::isfinite(x)) bad_line("'" + excerpt(key) + "' value '" + excerpt(t) + "' is not a finite number");
       }
       ++(key == "vt" ? nt : nn);
     } else if (key == "f") {
@@ -96,7 +104,7 @@ void scan_obj(const std::string& path) {
         int parts = 0;
         for (size_t start = 0;; ++parts) {
           const size_t slash = t.find('/', start);
-          if (parts == 3) bad_line("face corner '" + t + "' has more than three parts");
+          if (parts == 3) bad_line("face corner '" + excerpt(t) + "' has more than three parts");
           part[parts] = t.substr(start, slash == std::string::npos ? std::string::npos : slash - start);
           if (slash == std::string::npos) {
             ++parts;
@@ -106,15 +114,15 @@ void scan_obj(const std::string& path) {
         }
         long first = 0;
         if (!parse_integer(part[0], &first) || first == 0)
-          bad_line("face corner '" + t + "' does not start with a vertex index");
+          bad_line("face corner '" + excerpt(t) + "' does not start with a vertex index");
         const long v = first < 0 ? nv + first : first - 1;
         if (parts >= 2 && !part[1].empty()) {
           const long ti = obj_index(part[1], nt);
-          if (ti < 0 || ti >= nt) bad_line("face corner '" + t + "': texture coordinate index out of range (" + std::to_string(nt) + " defined)");
+          if (ti < 0 || ti >= nt) bad_line("face corner '" + excerpt(t) + "': texture coordinate index out of range (" + std::to_string(nt) + " defined)");
         }
         if (parts == 3) {
           const long ni = obj_index(part[2], nn);
-          if (ni < 0 || ni >= nn) bad_line("face corner '" + t + "': normal index out of range (" + std::to_string(nn) + " defined)");
+          if (ni < 0 || ni >= nn) bad_line("face corner '" + excerpt(t) + "': normal index out of range (" + std::to_string(nn) + " defined)");
         }
         idx.push_back(v);
       }
@@ -190,17 +198,17 @@ void check_off(const std::string& path, std::uintmax_t size) {
   std::istringstream h(line);
   std::string magic;
   h >> magic;
-  if (magic.find("OFF") == std::string::npos) fail(path, "not an OFF file: first line is '" + line + "'");
+  if (magic.find("OFF") == std::string::npos) fail(path, "not an OFF file: first line is '" + excerpt(line) + "'");
   // OpenMesh's binary OFF reader trusts its counts; binary OFF is rare enough to refuse
-  if (magic.find("BINARY") != std::string::npos) fail(path, "binary OFF is not supported (use ASCII OFF, PLY or STL)");
+  if (line.find("BINARY") != std::string::npos) fail(path, "binary OFF is not supported (use ASCII OFF, PLY or STL)");
   long nv = -1, nf = -1;
   std::string rest;
   if (h >> rest)  // OpenMesh reads the counts from the second line only
-    fail(path, "line 1: '" + line + "': put the counts on a line of their own after '" + magic + "' (OpenMesh's reader expects them there)");
+    fail(path, "line 1: '" + excerpt(line) + "': put the counts on a line of their own after '" + magic + "' (OpenMesh's reader expects them there)");
   {
     if (!data_line(in, &line)) fail(path, "truncated: no vertex and face counts");
     std::istringstream c(line);
-    if (!(c >> nv >> nf)) fail(path, "bad counts line '" + line + "'");
+    if (!(c >> nv >> nf)) fail(path, "bad counts line '" + excerpt(line) + "'");
   }
   if (nv < 0 || nf < 0) fail(path, "negative vertex or face count");
   // every vertex and face takes a line of at least two bytes
@@ -230,7 +238,7 @@ void scan_face_record(const std::string& path, std::istream& ss, long nv, long* 
   for (long j = 0; j < k; ++j) {
     long v = 0;
     if (!(ss >> t)) fail(path, "face", *tri, "face record declares " + std::to_string(k) + " vertices, the line holds " + std::to_string(j));
-    if (!parse_integer(t, &v)) fail(path, "face", *tri, "vertex index '" + t + "' is not an integer");
+    if (!parse_integer(t, &v)) fail(path, "face", *tri, "vertex index '" + excerpt(t) + "' is not an integer");
     if (v < 0 || v >= nv)
       fail(path, "face", *tri, "vertex index out of range (" + std::to_string(v) + ", the file has " + std::to_string(nv) + " vertices)");
     idx.push_back(v);
@@ -238,7 +246,7 @@ void scan_face_record(const std::string& path, std::istream& ss, long nv, long* 
   while (ss >> t) {
     char* end = nullptr;
     std::strtod(t.c_str(), &end);
-    if (end == t.c_str() || *end != '\0') fail(path, "face", *tri, "unexpected '" + t + "' after the vertex indices");
+    if (end == t.c_str() || *end != '\0') fail(path, "face", *tri, "unexpected '" + excerpt(t) + "' after the vertex indices");
   }
   if (has_repeat(idx)) fail(path, "face", *tri, "repeated vertex (" + join(idx) + ")");
   *tri += k - 2;
@@ -304,7 +312,7 @@ void scan_stl(const std::string& path) {
         char* end = nullptr;
         const double x = std::strtod(t.c_str(), &end);
         if (end == t.c_str() || *end != '\0' || !std::isfinite(x))
-          fail(path, "face", facet, "corner coordinate '" + t + "' is not a finite number");
+          fail(path, "face", facet, "corner coordinate '" + excerpt(t) + "' is not a finite number");
       }
       corners.push_back(p);
     }

@@ -10,6 +10,11 @@
 
 namespace feaprep {
 
+// Up to 40 characters of file content for a message: other than printable ASCII shown as
+// '?', "..." when cut (a fuzzed or binary file must not put megabytes or control bytes into
+// the one-line error).
+std::string excerpt(const std::string& s);
+
 // Structure the header promises (OFF and ASCII PLY counts, binary STL size against its
 // triangle count): throws Error("read", path, "", -1, "truncated: ..." / "... triangle count").
 void check_structure(const std::string& path, std::uintmax_t size);

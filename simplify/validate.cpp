@@ -12,6 +12,7 @@
 #include "simplify/validate.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <numeric>
@@ -94,6 +95,31 @@ ValidationReport validate_soup(const TriangleSoup& soup, const std::string& file
     for (int c = 0; c < 3; ++c) used[t[c]] = 1;
   }
   for (long i = 0; i < nv; ++i) rep.unreferenced_vertices += used[i] ? 0 : 1;
+
+  // 3b. duplicate faces (the same three vertices, in either orientation): the first face that
+  // repeats an earlier one. Checked before the edges, which would call it non-manifold or
+  // inconsistently oriented without saying why.
+  {
+    std::vector<std::pair<std::array<int, 3>, long>> keyed(nf);
+    for (long f = 0; f < nf; ++f) {
+      std::array<int, 3> k = soup.faces[f];
+      std::sort(k.begin(), k.end());
+      keyed[f] = {k, f};
+    }
+    std::sort(keyed.begin(), keyed.end());
+    long dup = -1, twin = -1;
+    for (long i = 1; i < nf; ++i)
+      if (keyed[i].first == keyed[i - 1].first && (i < 2 || keyed[i - 1].first != keyed[i - 2].first))
+        if (dup < 0 || keyed[i].second < dup) dup = keyed[i].second, twin = keyed[i - 1].second;
+    if (dup >= 0) {
+      const auto& a = soup.faces[dup];
+      const auto& b = soup.faces[twin];
+      // same cyclic order = same orientation
+      const bool same = (a[0] == b[0] && a[1] == b[1]) || (a[0] == b[1] && a[1] == b[2]) || (a[0] == b[2] && a[1] == b[0]);
+      fail("face", dup, "duplicate face: the same vertices as face " + std::to_string(twin) +
+                            (same ? "" : " (reversed)"));
+    }
+  }
 
   // 4. edges
   std::vector<HalfEdge> he;

@@ -50,6 +50,8 @@ struct Case {
   long long index = -1;     // 0-based; -1 with element "-"
   std::string description;  // the defect and why it is found first
   int line = 0;             // line in catalogue.tsv, for messages
+  std::string command = "simplify";  // "simplify" (files/, catalogue.tsv) or "mesh" (files_mesh/)
+  fs::path dir;             // the folder holding the file
 
   bool good() const { return reason == "-"; }
 };
@@ -60,6 +62,16 @@ void PrintTo(const Case& c, std::ostream* os) { *os << c.file; }
 fs::path bad_input_dir() { return fs::path(BAD_INPUT_DIR); }
 fs::path files_dir() { return bad_input_dir() / "files"; }
 fs::path catalogue_path() { return bad_input_dir() / "catalogue.tsv"; }
+fs::path mesh_files_dir() { return bad_input_dir() / "files_mesh"; }
+fs::path mesh_catalogue_path() { return bad_input_dir() / "catalogue_mesh.tsv"; }
+
+// Rows named zeros_<N>mb.<ext> are made by the test (N MiB of zero bytes), not committed.
+long generated_mib(const std::string& file) {
+  long n = 0;
+  char ext[16] = {};
+  if (std::sscanf(file.c_str(), "zeros_%ldmb.%15s", &n, ext) == 2 && n > 0) return n;
+  return 0;
+}
 
 std::string feaprep_exe() {
   const char* env = std::getenv("FEAPREP_EXE");
@@ -84,11 +96,11 @@ std::vector<std::string> split_tabs(const std::string& line) {
   }
 }
 
-std::vector<Case> load_catalogue() {
+std::vector<Case> load_catalogue(const fs::path& tsv, const fs::path& dir, const std::string& command) {
   std::vector<Case> cases;
-  std::ifstream in(catalogue_path());
+  std::ifstream in(tsv);
   if (!in) {
-    catalogue_errors().push_back("cannot open " + catalogue_path().string());
+    catalogue_errors().push_back("cannot open " + tsv.string());
     return cases;
   }
   std::string line;
@@ -98,7 +110,7 @@ std::vector<Case> load_catalogue() {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty() || line[0] == '#') continue;
     auto f = split_tabs(line);
-    std::string where = "catalogue.tsv:" + std::to_string(number) + ": ";
+    std::string where = tsv.filename().string() + ":" + std::to_string(number) + ": ";
     if (f.size() != 5) {
       catalogue_errors().push_back(where + "expected 5 tab-separated fields, got " +
                                    std::to_string(f.size()));
@@ -110,6 +122,8 @@ std::vector<Case> load_catalogue() {
     c.element = f[2];
     c.description = f[4];
     c.line = number;
+    c.command = command;
+    c.dir = dir;
     char* end = nullptr;
     errno = 0;
     c.index = std::strtoll(f[3].c_str(), &end, 10);
@@ -123,8 +137,17 @@ std::vector<Case> load_catalogue() {
 }
 
 const std::vector<Case>& catalogue() {
-  static const std::vector<Case> cases = load_catalogue();
+  static const std::vector<Case> cases = load_catalogue(catalogue_path(), files_dir(), "simplify");
   return cases;
+}
+const std::vector<Case>& mesh_catalogue() {
+  static const std::vector<Case> cases = load_catalogue(mesh_catalogue_path(), mesh_files_dir(), "mesh");
+  return cases;
+}
+std::vector<Case> all_cases() {
+  std::vector<Case> all = catalogue();
+  all.insert(all.end(), mesh_catalogue().begin(), mesh_catalogue().end());
+  return all;
 }
 
 // Test name from a file name: gtest allows only [A-Za-z0-9_].
@@ -174,10 +197,10 @@ struct RunResult {
   std::string out, err;
 };
 
-// Runs `feaprep simplify in out` with stdout and stderr captured in files under logs/.
-RunResult run_simplify(const fs::path& in, const fs::path& out, const fs::path& logs) {
+// Runs `feaprep COMMAND in out` with stdout and stderr captured in files under logs/.
+RunResult run_command(const std::string& command, const fs::path& in, const fs::path& out, const fs::path& logs) {
   fs::path out_log = logs / "stdout.txt", err_log = logs / "stderr.txt";
-  std::string cmd = shell_quote(feaprep_exe()) + " simplify " + shell_quote(in.string()) + " " +
+  std::string cmd = shell_quote(feaprep_exe()) + " " + command + " " + shell_quote(in.string()) + " " +
                     shell_quote(out.string()) + " </dev/null >" + shell_quote(out_log.string()) +
                     " 2>" + shell_quote(err_log.string());
   int status = std::system(cmd.c_str());
@@ -225,13 +248,20 @@ class BadInput : public ::testing::TestWithParam<Case> {
   fs::path work_, out_dir_, logs_;
 };
 
-TEST_P(BadInput, Simplify) {
+TEST_P(BadInput, FailsCleanly) {
   const Case& c = GetParam();
-  SCOPED_TRACE("catalogue.tsv:" + std::to_string(c.line) + ": " + c.file + ": " + c.description);
-  const fs::path in = files_dir() / c.file;
-  const fs::path out = out_dir_ / "out.stl";
+  SCOPED_TRACE(c.command + " catalogue line " + std::to_string(c.line) + ": " + c.file + ": " + c.description);
+  fs::path in = c.dir / c.file;
+  if (const long mib = generated_mib(c.file)) {
+    fs::create_directories(work_ / "in");
+    in = work_ / "in" / c.file;
+    std::ofstream zeros(in, std::ios::binary);
+    const std::vector<char> block(1 << 20, 0);
+    for (long i = 0; i < mib; ++i) zeros.write(block.data(), static_cast<std::streamsize>(block.size()));
+  }
+  const fs::path out = out_dir_ / (c.command == "mesh" ? "out.vtu" : "out.stl");
 
-  RunResult r = run_simplify(in, out, logs_);
+  RunResult r = run_command(c.command, in, out, logs_);
   const std::string shown = "\n  stderr: [" + r.err + "]\n  stdout: [" + r.out + "]";
   ASSERT_TRUE(r.exited) << "feaprep was killed by signal " << r.code << shown;
 
@@ -282,9 +312,9 @@ TEST_P(BadInput, Simplify) {
       << "expected reason '" << c.reason << "' after the file name: " << line;
 }
 
-INSTANTIATE_TEST_SUITE_P(Files, BadInput, ::testing::ValuesIn(catalogue()),
+INSTANTIATE_TEST_SUITE_P(Files, BadInput, ::testing::ValuesIn(all_cases()),
                          [](const ::testing::TestParamInfo<Case>& info) {
-                           return test_name(info.param.file);
+                           return (info.param.command == "mesh" ? "mesh_" : "") + test_name(info.param.file);
                          });
 // An unreadable catalogue gives no parameters; BadInputCatalogue.Loads says why.
 GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(BadInput);
@@ -299,7 +329,8 @@ TEST(BadInputCatalogue, Loads) {
       "not finite",          "index out of range",       "repeated vertex",
       "zero-area face",      "non-manifold edge",        "inconsistent orientation",
       "non-manifold vertex", "oriented inward",          "truncated",
-      "triangle count"};
+      "triangle count",      "duplicate face",           "fewer than three vertices",
+      "goes on after",       "PLY header line 3",          "bytes after the last element"};
   std::map<std::string, int> per_reason;
   std::set<std::string> names, test_names;
   int bad = 0, good = 0;
@@ -307,7 +338,7 @@ TEST(BadInputCatalogue, Loads) {
     std::string where = "catalogue.tsv:" + std::to_string(c.line) + ": " + c.file + ": ";
     EXPECT_TRUE(names.insert(c.file).second) << where << "listed twice";
     EXPECT_TRUE(test_names.insert(test_name(c.file)).second) << where << "test name clash";
-    EXPECT_TRUE(c.element == "-" || c.element == "face" || c.element == "vertex")
+    EXPECT_TRUE(c.element == "-" || c.element == "face" || c.element == "vertex" || c.element == "line")
         << where << "element '" << c.element << "'";
     EXPECT_EQ(c.element == "-", c.index == -1) << where << "index goes with element";
     if (c.good()) {
@@ -319,13 +350,13 @@ TEST(BadInputCatalogue, Loads) {
     }
     std::error_code ec;
     bool exists = fs::exists(files_dir() / c.file, ec);
-    if (c.reason == "cannot open")
-      EXPECT_FALSE(exists) << where << "must not exist";
+    if (c.reason == "cannot open" || generated_mib(c.file))
+      EXPECT_FALSE(exists) << where << "must not exist (absent or generated by the test)";
     else
       EXPECT_TRUE(exists) << where << "missing from files/";
   }
   for (const auto& r : reasons) EXPECT_GE(per_reason[r], 1) << "no file for reason '" << r << "'";
-  EXPECT_GE(bad, 16);
+  EXPECT_GE(bad, 30);  // issue 7: at least 30 catalogued bad inputs (with the mesh catalogue, more)
   EXPECT_GE(good, 2);
   EXPECT_TRUE(names.count("good_octahedron.off")) << "control good_octahedron.off";
   EXPECT_TRUE(names.count("good_square.obj")) << "control good_square.obj";
@@ -334,6 +365,19 @@ TEST(BadInputCatalogue, Loads) {
   for (const auto& e : fs::directory_iterator(files_dir(), ec))
     EXPECT_TRUE(names.count(e.path().filename())) << e.path() << " is not in catalogue.tsv";
   EXPECT_FALSE(ec) << files_dir() << ": " << ec.message();
+}
+
+// The mesh catalogue: closed solids only; open, self-intersecting and overlapping ones refused.
+TEST(BadInputCatalogue, MeshLoads) {
+  std::set<std::string> names, reasons;
+  for (const auto& c : mesh_catalogue()) {
+    names.insert(c.file);
+    reasons.insert(c.reason);
+    EXPECT_TRUE(fs::is_regular_file(mesh_files_dir() / c.file)) << c.file;
+  }
+  for (const char* r : {"only a closed solid", "intersects itself"}) EXPECT_TRUE(reasons.count(r)) << r;
+  for (const auto& e : fs::directory_iterator(mesh_files_dir()))
+    EXPECT_TRUE(names.count(e.path().filename())) << e.path() << " is not in catalogue_mesh.tsv";
 }
 
 }  // namespace
