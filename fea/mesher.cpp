@@ -71,16 +71,16 @@ namespace {
 
 // TetGen prints with printf, also when it fails ("Found two facets intersect each other...");
 // while it runs, stdout goes to /dev/null: its findings reach the user as our one-line error
-// (which names the faces), and --json output stays clean.
+// (which names the faces), and --json output stays clean. Verbose (--verbose): to stderr.
 class QuietStdout {
  public:
-  QuietStdout() {
+  explicit QuietStdout(bool to_stderr = false) {
     std::fflush(stdout);
     saved_ = ::dup(1);
-    const int null = ::open("/dev/null", O_WRONLY);
-    if (null >= 0) {
-      ::dup2(null, 1);
-      ::close(null);
+    const int target = to_stderr ? ::dup(2) : ::open("/dev/null", O_WRONLY);
+    if (target >= 0) {
+      ::dup2(target, 1);
+      ::close(target);
     }
   }
   ~QuietStdout() {
@@ -374,7 +374,7 @@ TetMesh mesh_surface(const TriSurface& s, const MeshOptions& o, MeshSummary* sum
   if (sized) fill_background(o.size, &bg);
   std::string sw = o.switches();
   try {
-    QuietStdout quiet_stdout;
+    QuietStdout quiet_stdout(o.verbose);
     tetrahedralize(sw.data(), &in, &out, nullptr, sized ? &bg : nullptr);
   } catch (int code) {
     std::string reason = tetgen_reason(code);

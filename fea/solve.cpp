@@ -212,6 +212,7 @@ Solution solve_system(const TetMesh& m, const Material& material, const Dirichle
   SparseMatrix K = assemble_stiffness(m, material, threads, &s.assembly);
   Eigen::VectorXd f = f_ext;
   const ReactionRows rr = impose(&K, &f, d);
+  if (o.fault_indefinite) K.coeffRef(0, 0) = -1e3 * std::abs(K.coeff(0, 0)) - 1;
   s.t_assemble = seconds_since(t);
 
   t = std::chrono::steady_clock::now();

@@ -22,6 +22,9 @@ using Tensor6 = std::array<double, 6>;  // Voigt xx, yy, zz, xy, yz, xz (shear s
 struct SolveOptions {
   LinearSolverOptions linear;
   int threads = 0;  // assembly and recovery threads (0: all)
+  // Test hook (the loop's FEAPREP_FAULT_SOLVE): make one diagonal entry of the assembled
+  // stiffness negative, so that the solver meets an indefinite system and must say so.
+  bool fault_indefinite = false;
 };
 
 struct Reaction {

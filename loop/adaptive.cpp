@@ -1,5 +1,6 @@
 // adaptive.cpp: the loop of adaptive.h.
 #include "loop/adaptive.h"
+#include "loop/run_guard.h"
 
 #include <algorithm>
 #include <chrono>
@@ -150,18 +151,37 @@ struct Shape {
   fea::TriSurface tri;        // the surface as TetGen took it
 };
 
-// Test hook: FEAPREP_FAULT_TETGEN=N[@K] makes N meshing attempts fail, from iteration K
-// (default 1) on, as if TetGen had refused the surface; with FEAPREP_FAULT_TETGEN_NAMES set
-// as well, as if it had named faces 0 and 1 as crossing.
-struct TetGenFaults {
+// Test hooks (docs/loop.md, "Faults"): each makes one stage fail the way it can fail for real,
+// so that the tests can show the message, the outputs kept and --resume.
+//   FEAPREP_FAULT_TETGEN=N[@K]   N meshing attempts fail, from iteration K (default 1) on, as
+//                                if TetGen had refused the surface; with
+//                                FEAPREP_FAULT_TETGEN_NAMES as well, as if it had named faces
+//                                0 and 1 as crossing
+//   FEAPREP_FAULT_SOLVE=K        iteration K's stiffness matrix is indefinite
+//   FEAPREP_FAULT_ESTIMATE_NAN=K iteration K's error estimate comes out NaN
+//   FEAPREP_FAULT_WRITE=N        the N-th file write fails as on a full disk (atomic_file.h)
+struct LoopFaults {
   long left = 0, from = 1;
-  TetGenFaults() {
+  int solve_at = 0, estimate_nan_at = 0;
+  LoopFaults() {
     if (const char* f = std::getenv("FEAPREP_FAULT_TETGEN")) {
       left = std::atol(f);
       if (const char* at = std::strchr(f, '@')) from = std::atol(at + 1);
     }
+    if (const char* f = std::getenv("FEAPREP_FAULT_SOLVE")) solve_at = std::atoi(f);
+    if (const char* f = std::getenv("FEAPREP_FAULT_ESTIMATE_NAN")) estimate_nan_at = std::atoi(f);
   }
 };
+
+// Removes the temporaries (".NAME.tmpPID.EXT", common/atomic_file.h) that a killed run left in
+// its output folder: they were never complete.
+void remove_stale_temporaries(const std::string& dir) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.size() > 1 && name[0] == '.' && name.find(".tmp") != std::string::npos) fs::remove(e.path(), ec);
+  }
+}
 
 // Simplifies the original surface with `radii` and meshes the result under the size map
 // (`sizes`; empty: the study's [mesh] size). When TetGen refuses the surface, shrinks the radii
@@ -170,11 +190,12 @@ struct TetGenFaults {
 // mesh fields.
 Shape simplify_and_mesh(const Study& st, const LoopOptions& o, const Part& part, kernels::Backend* backend,
                         const std::vector<SizeSource>& sizes, std::vector<double> radii, double r_min, int k,
-                        TetGenFaults* faults, IterationRecord* rec, const Progress& progress) {
+                        LoopFaults* faults, IterationRecord* rec, const Progress& progress) {
   const std::string it = "iteration " + std::to_string(k) + ": ";
   Shape out;
   for (int attempt = 0;; ++attempt) {
     auto t = Clock::now();
+    RunGuard::stage(it + "simplify");
     progress(it + "simplifying " + std::to_string(part.soup.faces.size()) + " faces", true);
     out.surface = tagged_original(st, part);
     SimplifyOptions so;
@@ -190,6 +211,7 @@ Shape simplify_and_mesh(const Study& st, const LoopOptions& o, const Part& part,
                  ")",
              false);
     t = Clock::now();
+    RunGuard::stage(it + "mesh (TetGen)");
     progress(it + "meshing with TetGen", true);
     fea::TriSurface tri = to_tri_surface(*out.surface, st.surface);
     fea::MeshOptions mo = st.mesh;
@@ -221,7 +243,7 @@ Shape simplify_and_mesh(const Study& st, const LoopOptions& o, const Part& part,
       rec->t_mesh += since(t);
       if (attempt >= o.tetgen_retries)
         throw Error("loop", st.surface, "", -1,
-                    it + "TetGen refused the simplified surface " + std::to_string(attempt + 1) + " times, last: " +
+                    "TetGen refused the simplified surface " + std::to_string(attempt + 1) + " times, last: " +
                         e.reason() + " (the radii were shrunk each time; try a smaller [loop] zone)");
       ++rec->tetgen_retries;
       // (the tests' fault injection can make TetGen "name" faces 0 and 1)
@@ -325,9 +347,21 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
     state.radii = initial_radii(part, o, r_min, r_max);
   }
 
-  TetGenFaults faults;
+  remove_stale_temporaries(o.out_dir);
+  LoopFaults faults;
   const bool finished = o.resume && is_converged(sum.iterations.back(), o);  // nothing left to do
+  // a stage that fails names its iteration and what stays on disk
+  int current = 0;
+  auto kept = [&]() {
+    const int done = current - 1;
+    return "; iteration " + std::to_string(current) + " did not complete" +
+           (done >= 1 ? (done == 1 ? ", iteration 1 is" : ", iterations 1-" + std::to_string(done) + " are") +
+                            std::string(" complete in ") + o.out_dir + " (feaprep run --resume continues from there)"
+                      : std::string());
+  };
+  try {
   for (int k = state.iterations_done + 1; !finished && k <= o.max_iterations; ++k) {
+    current = k;
     const auto ti = Clock::now();
     const std::string it = "iteration " + std::to_string(k) + ": ";
     IterationRecord rec;
@@ -345,9 +379,12 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
     progress(it + "meshed " + std::to_string(mesh.num_tets()) + " tets (" + fmt("%.1f s", rec.t_mesh) + ")", false);
 
     auto t = Clock::now();
+    RunGuard::stage(it + "solve");
     progress(it + "solving", true);
     fea::SolveSummary ssum;
-    const fea::Solution sol = fea::solve(mesh, st.model, st.solver, &ssum);
+    fea::SolveOptions so = st.solver;
+    so.fault_indefinite = faults.solve_at == k;
+    const fea::Solution sol = fea::solve(mesh, st.model, so, &ssum);
     rec.t_solve = since(t);
     rec.dofs = ssum.dofs;
     rec.max_von_mises = ssum.max_von_mises;
@@ -363,11 +400,20 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
     }
     progress(it + "solved " + std::to_string(ssum.dofs) + " DOFs (" + fmt("%.1f s", rec.t_solve) + ")", false);
     t = Clock::now();
+    RunGuard::stage(it + "estimate");
     progress(it + "estimating the error", true);
     fea::EstimateOptions eo = st.estimator;
     eo.target_error = o.safety * o.target_error;
     fea::EstimateSummary es;
-    const fea::Estimate est = fea::estimate_error(mesh, st.model.material, sol, eo, &es);
+    fea::Estimate est = fea::estimate_error(mesh, st.model.material, sol, eo, &es);
+    if (faults.estimate_nan_at == k) est.eta = std::nan("");
+    // a NaN here would become NaN radii and a loop that never ends: stop with the stage named
+    bool finite = std::isfinite(est.eta) && std::isfinite(es.predicted_elements);
+    for (double h : est.target_size) finite = finite && std::isfinite(h);
+    if (!finite)
+      throw Error("estimate", st.path, "", -1,
+                  "the error estimate is not finite (eta = " + fmt("%g", est.eta) +
+                      "): the solution holds NaN or Inf values, or the size map does");
     rec.t_estimate = since(t);
     rec.eta = est.eta;
     // bounded refinement: an ambitious target would ask for a mesh too large to solve at once
@@ -388,6 +434,7 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
     {
       const fea::TriSurface& tri = shape.tri;
       const std::vector<double> dv = local_volume_change(part.soup.points, part.soup.faces, tri.points, tri.faces);
+      RunGuard::stage(it + "write");
       write_surface_vtp(simplified, used, o.out_dir + "/" + iteration_file(k, "surface.vtp"), {}, {{"volume_change", &dv}});
     }
     write_radii(used, o.out_dir + "/" + iteration_file(k, "radii.txt"));
@@ -478,6 +525,11 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
     sum.seconds = since(t0);
     write_loop_outputs(o.out_dir, st, o, sum);
     if (done) break;
+  }
+  } catch (const Error& e) {
+    throw Error(e.stage(), e.file(), e.element(), e.index(), "iteration " + std::to_string(current) + ": " + e.reason() + kept());
+  } catch (const std::bad_alloc&) {
+    throw Error("loop", st.path, "", -1, "iteration " + std::to_string(current) + ": out of memory" + kept());
   }
   if (!sum.converged && sum.reason.empty()) {
     // resumed from a run that had already stopped

@@ -16,6 +16,10 @@ double parse_amount(const std::string& option, const std::string& text, bool* re
 // Throws Error(stage, path, ...) when the folder path would be written in does not exist.
 void check_output_folder(const std::string& stage, const std::string& path);
 
+// A CLI11 check for a --max-time / --max-memory value: the parser's complaint (loop/run_guard.h),
+// so that a bad limit is a command-line error (exit 2).
+CLI::Validator limit_check(const std::string& option, double (*parse)(const std::string&, const std::string&));
+
 std::function<int()> add_simplify_command(CLI::App& app);
 std::function<int()> add_mesh_command(CLI::App& app);
 std::function<int()> add_solve_command(CLI::App& app);

@@ -8,6 +8,7 @@
 #include "common/error.h"
 #include "loop/adaptive.h"
 #include "loop/cli.h"
+#include "loop/run_guard.h"
 #include "loop/study.h"
 
 namespace feaprep {
@@ -18,6 +19,7 @@ struct RunArgs {
   std::string study, out;
   int max_iterations = 0;
   bool quiet = false, resume = false, reference = false;
+  std::string max_time, max_memory;  // "" = no limit
 };
 
 int run(const RunArgs& a) {
@@ -60,6 +62,11 @@ int run(const RunArgs& a) {
     else std::printf("%s\n", line.c_str());
     std::fflush(stdout);
   };
+  RunLimits limits;
+  if (!a.max_time.empty()) limits.max_seconds = parse_duration("--max-time", a.max_time);
+  if (!a.max_memory.empty()) limits.max_bytes = parse_bytes("--max-memory", a.max_memory);
+  limits.after_stop = "complete iterations stay in " + o.out_dir + " (feaprep run --resume continues)";
+  const RunGuard guard("run", limits);
   const LoopSummary sum = run_loop(st, o, progress);
   if (!a.quiet) {
     std::printf("iter   faces    tets     dofs     eta  max_vm       vm_off_supp  compliance  radius_change  time (s)\n");
@@ -81,13 +88,28 @@ int run(const RunArgs& a) {
 
 }  // namespace
 
+CLI::Validator limit_check(const std::string& option, double (*parse)(const std::string&, const std::string&)) {
+  return CLI::Validator(
+      [option, parse](std::string& text) {
+        try {
+          parse(option, text);
+          return std::string();
+        } catch (const Error& e) {
+          return e.reason();
+        }
+      },
+      "LIMIT");
+}
+
 std::function<int()> add_run_command(CLI::App& app) {
   auto a = std::make_shared<RunArgs>();
   CLI::App* c = app.add_subcommand(
       "run",
       "The adaptive loop: simplify the study's part under error zones, mesh, solve, estimate the\n"
       "error, and turn the size map into the next radii, until eta meets the [loop] target.\n"
-      "Exit 0 converged, 3 stopped at the iteration limit (outputs complete), 1 an error.\n"
+      "Exit 0 converged, 3 stopped at the iteration limit (outputs complete), 1 an error,\n"
+      "4 stopped by --max-time or --max-memory, 130/143 interrupted (SIGINT/SIGTERM); after a stop\n"
+      "or an error the complete iterations stay on disk and --resume continues.\n"
       "Example: feaprep run examples/bracket/bracket.toml --reference\n"
       "Every step, output and [loop] key: docs/loop.md");
   c->add_option("STUDY", a->study, "study file (.toml) with a [loop] table")->required();
@@ -100,6 +122,10 @@ std::function<int()> add_run_command(CLI::App& app) {
               "afterwards, also mesh and solve the original (un-simplified) surface with the final\n"
               "size map and report how much compliance and max von Mises differ");
   c->add_flag("--quiet", a->quiet, "print nothing on success");
+  c->add_option("--max-time", a->max_time, "stop (exit 4) after this wall time: seconds, or with s, m or h (90, 15m, 2h)")
+      ->check(limit_check("--max-time", parse_duration));
+  c->add_option("--max-memory", a->max_memory, "stop (exit 4) when the resident memory exceeds this: bytes, or with K, M, G (4G)")
+      ->check(limit_check("--max-memory", parse_bytes));
   return [a] { return run(*a); };
 }
 

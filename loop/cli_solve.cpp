@@ -12,6 +12,7 @@
 #include "fea/mesher.h"
 #include "fea/solve.h"
 #include "loop/cli.h"
+#include "loop/run_guard.h"
 #include "loop/part_surface.h"
 #include "loop/study.h"
 #include "loop/vtk_out.h"
@@ -25,6 +26,7 @@ struct SolveArgs {
   std::string target_error;
   int threads = -1;
   bool estimate = false, json = false, quiet = false, verbose = false;
+  std::string max_time, max_memory;  // "" = no limit
 };
 
 // Effectivity index when the exact strain energy U is known: for load-driven problems Galerkin
@@ -70,8 +72,8 @@ nlohmann::json to_json(const Study& st, const std::string& out, const fea::MeshS
 
 int run(const SolveArgs& a) {
   Study st = read_study(a.study);
-  require_surface(st);
-  if (!a.surface.empty()) st.surface = a.surface;
+  if (!a.surface.empty()) st.surface = a.surface;  // then the reader names a missing file
+  else require_surface(st);
   std::string out = a.out.empty() ? st.output : a.out;
   if (out.empty()) out = (std::filesystem::path(a.study).replace_extension(".vtu")).string();
   if (std::filesystem::path(out).extension() != ".vtu")
@@ -90,17 +92,27 @@ int run(const SolveArgs& a) {
     if (!st.estimator.is_valid(&why)) throw Error("solve", "", "", -1, "invalid option: --target-error: " + why);
   }
 
+  RunLimits limits;
+  if (!a.max_time.empty()) limits.max_seconds = parse_duration("--max-time", a.max_time);
+  if (!a.max_memory.empty()) limits.max_bytes = parse_bytes("--max-memory", a.max_memory);
+  limits.after_stop = "nothing was written";
+  const RunGuard guard("solve", limits);
+  RunGuard::stage("reading " + st.surface);
   const fea::TriSurface surface = read_part_surface(st.surface, st.regions);
   fea::MeshSummary ms;
+  RunGuard::stage("mesh (TetGen)");
   const fea::TetMesh mesh = fea::mesh_surface(surface, st.mesh, &ms);
   if (!a.inp.empty()) fea::write_ccx_deck(mesh, st.model, a.inp);
   fea::SolveSummary s;
+  RunGuard::stage("solve");
   const fea::Solution sol = fea::solve(mesh, st.model, st.solver, &s);
   const std::string units = "length " + st.length_unit + ", force " + st.force_unit + ", stress " + st.force_unit +
                             "/" + st.length_unit + "^2";
   fea::Estimate est;
   fea::EstimateSummary es;
+  RunGuard::stage("estimate");
   if (st.estimate) est = fea::estimate_error(mesh, st.model.material, sol, st.estimator, &es);
+  RunGuard::stage("write " + out);
   write_volume_vtu(mesh, &sol, st.estimate ? &est : nullptr, units, out);
 
   if (a.json) {
@@ -160,6 +172,10 @@ std::function<int()> add_solve_command(CLI::App& app) {
   c->add_flag("--json", a->json, "print the summary as one JSON object on stdout");
   c->add_flag("--quiet", a->quiet, "print nothing on success");
   c->add_flag("--verbose", a->verbose, "let TetGen report its progress (on stderr)");
+  c->add_option("--max-time", a->max_time, "stop (exit 4) after this wall time: seconds, or with s, m or h (90, 15m, 2h)")
+      ->check(limit_check("--max-time", parse_duration));
+  c->add_option("--max-memory", a->max_memory, "stop (exit 4) when the resident memory exceeds this: bytes, or with K, M, G (4G)")
+      ->check(limit_check("--max-memory", parse_bytes));
   return [a] { return run(*a); };
 }
 

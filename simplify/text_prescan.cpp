@@ -187,8 +187,11 @@ void check_off(const std::string& path, std::uintmax_t size) {
     // counts made it allocate without bound): refuse comments rather than misread them
     std::ifstream c(path);
     std::string line;
-    for (long n = 1; std::getline(c, line); ++n)
-      if (n > 1 && line.find('#') != std::string::npos)
+    // the first line as OpenMesh sees it (it looks for "BINARY" anywhere in it, comment or not)
+    if (std::getline(c, line) && line.find("BINARY") != std::string::npos)
+      fail(path, "binary OFF is not supported (use ASCII OFF, PLY or STL)");
+    for (long n = 2; std::getline(c, line); ++n)
+      if (line.find('#') != std::string::npos)
         fail(path, "line " + std::to_string(n) + ": a comment ('#') after the first line; OpenMesh's OFF reader does "
                    "not skip comments, remove them");
   }

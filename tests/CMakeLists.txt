@@ -91,7 +91,7 @@ target_compile_definitions(ccx_crosscheck_test PRIVATE FEAPREP_CCX="${FEAPREP_CC
 gtest_discover_tests(ccx_crosscheck_test PROPERTIES LABELS property TIMEOUT 300)
 
 # feaprep mesh / feaprep solve as a user runs them.
-add_executable(cli_solve_tests loop/cli_solve_test.cpp loop/cli_run_test.cpp)
+add_executable(cli_solve_tests loop/cli_solve_test.cpp loop/cli_run_test.cpp loop/cli_faults_test.cpp)
 target_include_directories(cli_solve_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(cli_solve_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json Eigen3::Eigen
                       VTK::CommonCore VTK::CommonDataModel VTK::IOXML)

@@ -19,6 +19,9 @@ void write_beam_study(const ScratchDir& d, const std::string& loop) {
   std::ofstream(d / "study.toml") << R"(
 [model]
 surface = "beam.off"
+[units]
+length = "mm"
+force = "N"
 [material]
 E = 210000.0
 nu = 0.3

@@ -57,6 +57,10 @@ force = [0, 0, -1]
 [mesh]
 order = 2
 max_volume = 0.02
+
+[units]
+length = "mm"
+force = "N"
 )";
 
 std::string write_study(const ScratchDir& d, const std::string& text, const std::string& name = "study.toml") {

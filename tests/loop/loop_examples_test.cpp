@@ -246,16 +246,6 @@ TEST(LoopExamples, PlateHoleConvergesAndKeepsTheHole) {
   EXPECT_GE(angles.size(), 12u);
 }
 
-// Starts `command` through the shell; returns its pid.
-pid_t spawn(const std::string& command) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    ::execl("/bin/sh", "sh", "-c", ("exec " + command).c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  return pid;
-}
-
 TEST(LoopExamples, ResumeAfterAKillEqualsAnUninterruptedRun) {
   ScratchDir d;
   const std::string study = quote(kSource + "/examples/plate_hole/plate_hole.toml");
@@ -265,9 +255,7 @@ TEST(LoopExamples, ResumeAfterAKillEqualsAnUninterruptedRun) {
   // kill -9 as soon as the first iteration is complete, in the middle of the second
   const pid_t pid = spawn(quote(FEAPREP_EXE) + " run " + study + " -o " + quote(killed) + " --quiet >/dev/null 2>&1");
   ASSERT_GT(pid, 0);
-  const auto t0 = std::chrono::steady_clock::now();
-  while (!fs::exists(killed + "/iter_001_state.bin") && std::chrono::steady_clock::now() - t0 < std::chrono::minutes(5))
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_TRUE(wait_for_file(killed + "/iter_001_state.bin"));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   ::kill(pid, SIGKILL);
   int status = 0;

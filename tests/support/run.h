@@ -4,11 +4,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 
 namespace feaprep::test {
 
@@ -51,5 +53,26 @@ inline RunResult run(const std::string& command) {
 }
 
 inline std::string quote(const std::string& s) { return "'" + s + "'"; }
+
+// Starts `command` through the shell without waiting; returns its pid (for tests that stop a
+// run from outside: a signal, a kill).
+inline pid_t spawn(const std::string& command) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::execl("/bin/sh", "sh", "-c", ("exec " + command).c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  return pid;
+}
+
+// Waits (at most five minutes) until `path` exists; false if it never did.
+inline bool wait_for_file(const std::string& path) {
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!std::filesystem::exists(path)) {
+    if (std::chrono::steady_clock::now() - t0 > std::chrono::minutes(5)) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return true;
+}
 
 }  // namespace feaprep::test

@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Builds feaprep with sanitizers and runs the test suite under them (issue 7; CI runs it after
+# the plain suite, see .ci/run):
+#   scripts/sanitize.sh [address|thread|all]        (default: all)
+#   address  AddressSanitizer + UndefinedBehaviorSanitizer, the whole suite   (build-asan/)
+#   thread   ThreadSanitizer, the tests of the threaded parts (simplifier passes,
+#            assembly and recovery, the PCG)                                  (build-tsan/)
+# Any report fails the test that caused it (the sanitizers abort on the first finding). The
+# libraries from Debian (OpenMesh, VTK, TetGen, CHOLMOD) are not instrumented; their inline
+# header code is. tests/sanitizers/ holds the suppressions for findings inside them.
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+which="${1:-all}"
+FEAPREP_SETUP_INSTALL_ONLY=1 "$here/scripts/setup.sh"
+jobs="$(nproc)"
+
+build() {  # dir sanitizers
+  cmake -S "$here" -B "$1" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS="-g1" \
+    -DFEAPREP_SANITIZE="$2" -DFEAPREP_BUILD_BENCH=OFF >/dev/null
+  cmake --build "$1" -j"$jobs"
+}
+
+supp="$here/tests/sanitizers"
+if [ "$which" = address ] || [ "$which" = all ]; then
+  build "$here/build-asan" address,undefined
+  export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1"
+  export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
+  export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$supp/ubsan.supp"
+  (cd "$here/build-asan" && ctest --output-on-failure -j"$jobs" --timeout 1500)
+fi
+if [ "$which" = thread ] || [ "$which" = all ]; then
+  build "$here/build-tsan" thread
+  export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp"
+  # the threaded parts: the simplifier (unit and invariant tests run it with 1 and 2 threads),
+  # the FE assembly, recovery and PCG (fea tests), the loop's solver calls
+  (cd "$here/build-tsan" && ctest --output-on-failure -j"$jobs" --timeout 1500 -L "unit|property")
+fi
