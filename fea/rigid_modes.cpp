@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 
 #include <Eigen/Eigenvalues>
@@ -18,7 +19,7 @@ int find(std::vector<int>& parent, int i) {
 
 }  // namespace
 
-std::vector<std::string> free_rigid_modes(const TetMesh& m, const Dirichlet& d) {
+FreeMotions free_rigid_modes(const TetMesh& m, const Dirichlet& d) {
   const int n = static_cast<int>(m.num_nodes());
   std::vector<int> parent(n);
   std::iota(parent.begin(), parent.end(), 0);
@@ -59,10 +60,21 @@ std::vector<std::string> free_rigid_modes(const TetMesh& m, const Dirichlet& d) 
     G[p] += row * row.transpose();
   }
   static const char* kAxis[3] = {"x", "y", "z"};
-  std::vector<std::string> free;
+  FreeMotions free;
   for (size_t p = 0; p < np; ++p) {
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(G[p]);
     const double scale = std::max(G[p].trace(), 1.0);
+    int n_free = 0;
+    for (int i = 0; i < 6; ++i) n_free += es.eigenvalues()[i] <= 1e-10 * scale;
+    if (n_free == 6 && np > 1) {
+      // a body with no support at all: say where it is rather than list its six motions
+      char where[200];
+      std::snprintf(where, sizeof where, "piece %zu (x %g..%g, y %g..%g, z %g..%g) is not held at all", p + 1, lo[p][0],
+                    hi[p][0], lo[p][1], hi[p][1], lo[p][2], hi[p][2]);
+      free.count += 6;
+      free.what.push_back(where);
+      continue;
+    }
     for (int i = 0; i < 6; ++i) {
       if (es.eigenvalues()[i] > 1e-10 * scale) continue;
       const Eigen::Matrix<double, 6, 1> v = es.eigenvectors().col(i);
@@ -76,7 +88,8 @@ std::vector<std::string> free_rigid_modes(const TetMesh& m, const Dirichlet& d) 
         what = std::string("translation along ") + kAxis[axis];
       }
       if (np > 1) what = "piece " + std::to_string(p + 1) + " (node " + std::to_string(first_node[p]) + "): " + what;
-      free.push_back(what);
+      ++free.count;
+      free.what.push_back(what);
     }
   }
   return free;

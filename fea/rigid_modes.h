@@ -17,8 +17,14 @@
 
 namespace feaprep::fea {
 
-// One description per free motion, e.g. "translation along x" or "piece 2 (node 840):
-// rotation about z"; empty when the body is held.
-std::vector<std::string> free_rigid_modes(const TetMesh& mesh, const Dirichlet& dirichlet);
+// The free motions: how many, and what they are, e.g. "translation along x", "piece 2 (node
+// 840): rotation about z", or, for a piece of a multi-body mesh with no support at all, one
+// entry "piece 2 (x 20..30, y 0..1, z 0..1) is not held at all" for its six. count == 0 when
+// the body is held.
+struct FreeMotions {
+  int count = 0;
+  std::vector<std::string> what;
+};
+FreeMotions free_rigid_modes(const TetMesh& mesh, const Dirichlet& dirichlet);
 
 }  // namespace feaprep::fea

@@ -169,12 +169,12 @@ Solution solve(const TetMesh& m, const Model& model, const SolveOptions& o, Solv
   if (model.constraints.empty())
     throw Error("solve", model.source, "", -1, "no constraints: the body is free to move (6 rigid-body motions)");
   const Dirichlet d = build_dirichlet(m, model);
-  const std::vector<std::string> free = free_rigid_modes(m, d);
-  if (!free.empty()) {
+  const FreeMotions free = free_rigid_modes(m, d);
+  if (free.count > 0) {
     std::string list;
-    for (const auto& f : free) list += (list.empty() ? "" : ", ") + f;
+    for (const auto& f : free.what) list += (list.empty() ? "" : ", ") + f;
     throw Error("solve", model.source, "", -1,
-                "the constraints leave " + std::to_string(free.size()) +
+                "the constraints leave " + std::to_string(free.count) +
                     " rigid-body motion(s) free, so the system is singular (hold more components in [[fixed]]): " + list);
   }
   std::vector<AppliedLoad> applied;

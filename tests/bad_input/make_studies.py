@@ -95,10 +95,27 @@ cases = [
     ("loop_region_zone_unknown.toml", "[loop] region_zones names a region that does not exist.",
      sub("[output]", "[loop]\nregion_zones = { nowhere = 0.1 }\n\n[output]"), "'nowhere', which is not a [[region]]",
      "region_zones", "region_zones ="),
+    ("floating_body.toml", "The part is two bodies (two_beams.off: the beam and a copy at x = 20..30); "
+     "the supports and the load act on the first only, so the second floats.",
+     sub('"beam.off"', '"two_beams.off"'), "piece 2 (x 20..30, y 0..1, z 0..1) is not held at all", "-", None),
     ("underconstrained.toml", "Only x is held at the root: the beam can still move in y and z and rotate.",
      sub('region = "root"\n', 'region = "root"\ncomponents = ["x"]\n'), "rigid-body motion(s) free", "[[fixed]]",
      None),
 ]
+
+# two_beams.off: beam.off and a copy moved to x = 20..30 (two components)
+beam = open(os.path.join(folder, "beam.off")).read().split("\n")
+nv, nf, _ = (int(x) for x in beam[1].split())
+verts = [tuple(float(c) for c in beam[2 + i].split()) for i in range(nv)]
+tris = [tuple(int(c) for c in beam[2 + nv + i].split()[1:]) for i in range(nf)]
+with open(os.path.join(folder, "two_beams.off"), "w") as f:
+    f.write("OFF\n%d %d 0\n" % (2 * nv, 2 * nf))
+    for dx in (0, 20):
+        for x, y, z in verts:
+            f.write("%g %g %g\n" % (x + dx, y, z))
+    for off in (0, nv):
+        for t in tris:
+            f.write("3 %d %d %d\n" % tuple(i + off for i in t))
 
 rows = []
 names = set()
