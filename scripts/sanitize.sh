@@ -1,10 +1,16 @@
 #!/usr/bin/env bash
 # Builds feaprep with sanitizers and runs the test suite under them (issue 7; CI runs it after
 # the plain suite, see .ci/run):
-#   scripts/sanitize.sh [address|thread|all]        (default: all)
+#   scripts/sanitize.sh [address|thread|all|ci]     (default: all)
 #   address  AddressSanitizer + UndefinedBehaviorSanitizer, the whole suite   (build-asan/)
-#   thread   ThreadSanitizer, the tests of the threaded parts (simplifier passes,
-#            assembly and recovery, the PCG)                                  (build-tsan/)
+#   thread   ThreadSanitizer, the unit and property tests: the threaded parts
+#            (simplifier passes, assembly, recovery, the PCG)                 (build-tsan/)
+#   all      both
+#   ci       both, bounded for CI (.ci/run): under ASan + UBSan every test but the
+#            longest loop runs (the examples, the TetGen retry and impossible-target runs,
+#            the signal and limit stops: minutes each under ASan, and the same code as the
+#            fault and loop tests that do run); under TSan the unit and property tests but
+#            the long single-threaded FE checks
 # Any report fails the test that caused it (the sanitizers abort on the first finding). The
 # libraries from Debian (OpenMesh, VTK, TetGen, CHOLMOD) are not instrumented; their inline
 # header code is. tests/sanitizers/ holds the suppressions for findings inside them.
@@ -21,17 +27,23 @@ build() {  # dir sanitizers
 }
 
 supp="$here/tests/sanitizers"
-if [ "$which" = address ] || [ "$which" = all ]; then
+asan_exclude="^$"   # nothing
+tsan_exclude="^$"
+if [ "$which" = ci ]; then
+  asan_exclude='LoopExamples\.|CliRun\.(TetGenRefusals|ImpossibleTarget)|CliStop\.(Sig|MaxTime)'
+  tsan_exclude='Estimator\.AdaptedMeshes|CalculiX\.|Solver\.PlateWithHole'
+fi
+if [ "$which" = address ] || [ "$which" = all ] || [ "$which" = ci ]; then
   build "$here/build-asan" address,undefined
   export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1"
   export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$supp/ubsan.supp"
-  (cd "$here/build-asan" && ctest --output-on-failure -j"$jobs" --timeout 1500)
+  (cd "$here/build-asan" && ctest --output-on-failure -j"$jobs" -E "$asan_exclude")
 fi
-if [ "$which" = thread ] || [ "$which" = all ]; then
+if [ "$which" = thread ] || [ "$which" = all ] || [ "$which" = ci ]; then
   build "$here/build-tsan" thread
   export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp"
   # the threaded parts: the simplifier (unit and invariant tests run it with 1 and 2 threads),
   # the FE assembly, recovery and PCG (fea tests), the loop's solver calls
-  (cd "$here/build-tsan" && ctest --output-on-failure -j"$jobs" --timeout 1500 -L "unit|property")
+  (cd "$here/build-tsan" && ctest --output-on-failure -j"$jobs" -L "unit|property" -E "$tsan_exclude")
 fi

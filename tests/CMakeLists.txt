@@ -2,6 +2,17 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Test timeouts, scaled for sanitizer builds (they run 3 to 10 times slower):
+# FEAPREP_TIMEOUT_<seconds> is the timeout a plain build gives that test.
+if(FEAPREP_SANITIZE)
+  set(_timeout_scale 8)
+else()
+  set(_timeout_scale 1)
+endif()
+foreach(_t 60 120 300 600 900)
+  math(EXPR FEAPREP_TIMEOUT_${_t} "${_t} * ${_timeout_scale}")
+endforeach()
+
 add_subdirectory(check)
 add_subdirectory(bad_input)
 add_subdirectory(fuzz)
@@ -21,7 +32,7 @@ target_include_directories(unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(unit_tests PRIVATE feaprep_simplify GTest::gtest_main)
 target_compile_definitions(unit_tests PRIVATE FEAPREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            FEAPREP_SHARED_DATA="${FEAPREP_SHARED_DATA}")
-gtest_discover_tests(unit_tests PROPERTIES LABELS unit TIMEOUT 120)
+gtest_discover_tests(unit_tests PROPERTIES LABELS unit TIMEOUT ${FEAPREP_TIMEOUT_120})
 
 # Property tests: the invariants of every output, checked by feaprep_check (CGAL) and by the
 # tetgen program (Debian package tetgen) when it is installed.
@@ -38,7 +49,7 @@ target_compile_definitions(invariants_test PRIVATE
   FEAPREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FEAPREP_SHARED_DATA="${FEAPREP_SHARED_DATA}"
   FEAPREP_TETGEN="${FEAPREP_TETGEN_EXE}")
 add_dependencies(invariants_test feaprep feaprep_check)
-gtest_discover_tests(invariants_test PROPERTIES LABELS property TIMEOUT 600)
+gtest_discover_tests(invariants_test PROPERTIES LABELS property TIMEOUT ${FEAPREP_TIMEOUT_600})
 
 if(FEAPREP_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
@@ -70,13 +81,13 @@ target_compile_definitions(cli_tests PRIVATE
   FEAPREP_EXE="$<TARGET_FILE:feaprep>" FEAPREP_CHECK="$<TARGET_FILE:feaprep_check>"
   FEAPREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cli_tests feaprep feaprep_check)
-gtest_discover_tests(cli_tests PROPERTIES LABELS regression TIMEOUT 300)
+gtest_discover_tests(cli_tests PROPERTIES LABELS regression TIMEOUT ${FEAPREP_TIMEOUT_300})
 
 # fea/: TetGen meshing and the linear-elastic solver.
 add_executable(fea_tests fea/mesher_test.cpp fea/solver_test.cpp fea/estimator_test.cpp)
 target_include_directories(fea_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(fea_tests PRIVATE feaprep_fea GTest::gtest_main)
-gtest_discover_tests(fea_tests PROPERTIES LABELS unit TIMEOUT 300)
+gtest_discover_tests(fea_tests PROPERTIES LABELS unit TIMEOUT ${FEAPREP_TIMEOUT_300})
 
 # Cross-check against CalculiX (Debian calculix-ccx), an independent solver.
 find_program(FEAPREP_CCX_EXE ccx)
@@ -88,7 +99,7 @@ add_executable(ccx_crosscheck_test fea/ccx_crosscheck_test.cpp)
 target_include_directories(ccx_crosscheck_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(ccx_crosscheck_test PRIVATE feaprep_fea GTest::gtest_main)
 target_compile_definitions(ccx_crosscheck_test PRIVATE FEAPREP_CCX="${FEAPREP_CCX_EXE}")
-gtest_discover_tests(ccx_crosscheck_test PROPERTIES LABELS property TIMEOUT 300)
+gtest_discover_tests(ccx_crosscheck_test PROPERTIES LABELS property TIMEOUT ${FEAPREP_TIMEOUT_300})
 
 # feaprep mesh / feaprep solve as a user runs them.
 add_executable(cli_solve_tests loop/cli_solve_test.cpp loop/cli_run_test.cpp loop/cli_faults_test.cpp)
@@ -97,7 +108,7 @@ target_link_libraries(cli_solve_tests PRIVATE GTest::gtest_main nlohmann_json::n
                       VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
 target_compile_definitions(cli_solve_tests PRIVATE FEAPREP_EXE="$<TARGET_FILE:feaprep>")
 add_dependencies(cli_solve_tests feaprep)
-gtest_discover_tests(cli_solve_tests PROPERTIES LABELS regression TIMEOUT 300)
+gtest_discover_tests(cli_solve_tests PROPERTIES LABELS regression TIMEOUT ${FEAPREP_TIMEOUT_300})
 
 # feaprep run on the bundled examples: convergence, radii, --reference, --resume after a kill.
 add_executable(loop_examples_tests loop/loop_examples_test.cpp)
@@ -107,10 +118,10 @@ target_link_libraries(loop_examples_tests PRIVATE feaprep_simplify GTest::gtest_
 target_compile_definitions(loop_examples_tests PRIVATE FEAPREP_EXE="$<TARGET_FILE:feaprep>"
                            FEAPREP_CHECK="$<TARGET_FILE:feaprep_check>" FEAPREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(loop_examples_tests feaprep feaprep_check)
-gtest_discover_tests(loop_examples_tests PROPERTIES LABELS regression TIMEOUT 900)
+gtest_discover_tests(loop_examples_tests PROPERTIES LABELS regression TIMEOUT ${FEAPREP_TIMEOUT_900})
 
 # The pieces of the adaptive loop (loop/): radius update, size map lookup, curvature, fit, state.
 add_executable(loop_parts_tests loop/loop_parts_test.cpp)
 target_include_directories(loop_parts_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(loop_parts_tests PRIVATE feaprep_loop GTest::gtest_main)
-gtest_discover_tests(loop_parts_tests PROPERTIES LABELS unit TIMEOUT 120)
+gtest_discover_tests(loop_parts_tests PROPERTIES LABELS unit TIMEOUT ${FEAPREP_TIMEOUT_120})

@@ -17,5 +17,5 @@ add_dependencies(bad_input_test feaprep)
 # NO_PRETTY_VALUES: the test names already are the file names (nan_vertex_obj).
 gtest_discover_tests(bad_input_test
   NO_PRETTY_VALUES
-  PROPERTIES LABELS regression TIMEOUT 60
+  PROPERTIES LABELS regression TIMEOUT ${FEAPREP_TIMEOUT_60}
   DISCOVERY_TIMEOUT 30)

@@ -36,7 +36,7 @@ function(feaprep_fuzz_target name source)
       list(APPEND _inputs ${_fuzz_dir}/regressions/${name})
     endif()
     add_test(NAME fuzz_replay.${name} COMMAND replay_${name} ${_inputs})
-    set_tests_properties(fuzz_replay.${name} PROPERTIES LABELS regression TIMEOUT 300)
+    set_tests_properties(fuzz_replay.${name} PROPERTIES LABELS regression TIMEOUT ${FEAPREP_TIMEOUT_300})
   endif()
 endfunction()
 
