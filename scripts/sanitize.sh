@@ -10,7 +10,8 @@
 #            longest loop runs (the examples, the TetGen retry and impossible-target runs,
 #            the signal and limit stops: minutes each under ASan, and the same code as the
 #            fault and loop tests that do run); under TSan the unit and property tests but
-#            the long single-threaded FE checks
+#            the long FE convergence and CalculiX checks (tens of seconds to minutes each
+#            under TSan; Solver.SameResultWithOneAndTwoThreads covers the threaded assembly)
 # Any report fails the test that caused it (the sanitizers abort on the first finding). The
 # libraries from Debian (OpenMesh, VTK, TetGen, CHOLMOD) are not instrumented; their inline
 # header code is. tests/sanitizers/ holds the suppressions for findings inside them.
@@ -31,7 +32,7 @@ asan_exclude="^$"   # nothing
 tsan_exclude="^$"
 if [ "$which" = ci ]; then
   asan_exclude='LoopExamples\.|CliRun\.(TetGenRefusals|ImpossibleTarget)|CliStop\.(Sig|MaxTime)'
-  tsan_exclude='Estimator\.AdaptedMeshes|CalculiX\.|Solver\.PlateWithHole'
+  tsan_exclude='Estimator\.(AdaptedMeshes|Effectivity)|CalculiX\.|Solver\.(PlateWithHole|CantileverConverges)'
 fi
 if [ "$which" = address ] || [ "$which" = all ] || [ "$which" = ci ]; then
   build "$here/build-asan" address,undefined
