@@ -43,7 +43,8 @@ for t in "${targets[@]}"; do
   set -e
   execs=$(grep -oP 'stat::number_of_executed_units:\s*\K[0-9]+' "$log" | tail -1 || true)
   rate=$(grep -oP 'stat::average_exec_per_sec:\s*\K[0-9]+' "$log" | tail -1 || true)
-  found=$(find "$findings" -type f -newer "$stamp" | wc -l)  # this run's findings only
+  # this run's findings only; libFuzzer's slow-unit-* files are reports, not failures
+  found=$(find "$findings" -type f -newer "$stamp" ! -name "slow-unit-*" | wc -l)
   printf '%-10s %8s %12s %10s %9s\n' "$t" "$seconds" "${execs:-?}" "${rate:-?}" "$found"
   if [ "$rc" -ne 0 ] || [ "$found" -ne 0 ]; then
     echo "  finding (exit $rc): see $log and $findings/" >&2
