@@ -13,7 +13,8 @@
 namespace feaprep {
 
 void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vector<int>& chosen,
-                       const std::vector<std::uint32_t>& allowed, int threads, PassCandidates* out) {
+                       const std::vector<std::uint32_t>& allowed, int threads,
+                       std::vector<Mesh::HalfedgeHandle>* ring_scratch, PassCandidates* out) {
   const Mesh& m = s.mesh;
   const long count = static_cast<long>(chosen.size());
   // small chunks: late passes have few candidates with thousands of zones each
@@ -21,20 +22,25 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vec
   out->list.assign(count, Candidate());
   out->rows.clear();
 
-  // (1) rings and zone counts
+  // (1) rings and zone counts; the rings go to the caller's scratch at a stride of the largest
+  // valence (kept across passes: a first pass has a quarter of a million candidates, and
+  // allocating and initialising 32 handles for each costs more than the rest of this step)
   std::vector<int> n_zones(count, 0);
-  std::vector<std::array<Mesh::HalfedgeHandle, FEAPREP_MAX_VALENCE>> rings(count);
+  if (ring_scratch->size() < static_cast<size_t>(count) * FEAPREP_MAX_VALENCE)
+    ring_scratch->resize(static_cast<size_t>(count) * FEAPREP_MAX_VALENCE);
+  Mesh::HalfedgeHandle* rings = ring_scratch->data();
   parallel_for(count, threads, chunk, [&](long i) {
     Candidate& c = out->list[i];
+    Mesh::HalfedgeHandle* h = &rings[i * FEAPREP_MAX_VALENCE];
     c.v = Mesh::VertexHandle(chosen[i]);
-    c.n = ring_halfedges(m, c.v, rings[i].data(), FEAPREP_MAX_VALENCE);
-    c.open = m.is_boundary(rings[i][c.n - 1]);
+    c.n = ring_halfedges(m, c.v, h, FEAPREP_MAX_VALENCE);
+    c.open = m.is_boundary(h[c.n - 1]);
     c.allowed = allowed[chosen[i]];
     int nz = 1;
     const int nf = c.open ? c.n - 1 : c.n;
     for (int k = 0; k < nf; ++k) {
       const int* first = nullptr;
-      nz += zones.zones_on(m.face_handle(rings[i][k]).idx(), &first);
+      nz += zones.zones_on(m.face_handle(h[k]).idx(), &first);
     }
     n_zones[i] = nz;
   });
@@ -76,8 +82,8 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vec
   parallel_for(count, threads, chunk, [&](long i) {
     const Candidate& c = out->list[i];
     kernels::CandidateRow& row = out->rows[c.row];
-    const auto& h = rings[i];
-    std::copy(h.begin(), h.begin() + c.n, out->ring_he.begin() + c.he_begin);
+    const Mesh::HalfedgeHandle* h = &rings[i * FEAPREP_MAX_VALENCE];
+    std::copy(h, h + c.n, out->ring_he.begin() + c.he_begin);
     const auto& p = m.point(c.v);
     for (int d = 0; d < 3; ++d) row.position[3 * c.index + d] = p[d];
     double* ring = &row.ring[3 * static_cast<size_t>(c.n) * c.index];

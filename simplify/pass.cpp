@@ -253,7 +253,7 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
     st->zones.index_by_face(static_cast<long>(m.n_faces()));
   }
   PassCandidates pc;
-  gather_candidates(s, st->zones, chosen, survey.allowed, st->threads, &pc);
+  gather_candidates(s, st->zones, chosen, survey.allowed, st->threads, &st->ring_scratch, &pc);
   // The grid is rebuilt (on demand, st->query_grid) when its faces have grown (4x fewer faces:
   // edges about 2x longer) or when the copies of changed faces outnumber the live faces.
   if (!st->grid_ready || st->live_faces * 4 < st->grid.faces_at_build() ||

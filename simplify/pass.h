@@ -47,6 +47,7 @@ struct PassState {
   std::vector<int> live;           // idx of the live vertices, ascending
   std::vector<std::uint8_t> blocked;  // scratch for the independent set
   VertexSurvey survey;             // scratch for the survey
+  std::vector<Mesh::HalfedgeHandle> ring_scratch;  // scratch for gather_candidates
   int threads = 1;
 
   // The grid, built now if it is not (it then reflects the surface as it is at this moment).
@@ -102,8 +103,10 @@ std::vector<int> greedy_independent_set(const Mesh& m, const std::vector<double>
                                         std::vector<int> eligible, std::vector<std::uint8_t>* blocked);
 
 // batch.cpp: rings and zones of the chosen vertices, packed into rows of equal valence.
+// ring_scratch: kept by the caller across passes (grown as needed, never shrunk).
 void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vector<int>& chosen,
-                       const std::vector<std::uint32_t>& allowed, int threads, PassCandidates* out);
+                       const std::vector<std::uint32_t>& allowed, int threads,
+                       std::vector<Mesh::HalfedgeHandle>* ring_scratch, PassCandidates* out);
 
 // apply_collapse.cpp: collapse v into u_j; reassign its zones to the faces given by
 // zone_slot (ring slots); register the changed faces in the grid.

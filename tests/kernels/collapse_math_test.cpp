@@ -134,6 +134,11 @@ TEST(CollapseMath, ZoneFaceFindsTheNearestSurvivingFace) {
   EXPECT_EQ(fp_zone_face(6, 0, ring, 0, c, 0.5, 2), 2);
   // ... and moves to the nearest when its face vanishes (f_0 goes with the collapse into u_0)
   EXPECT_EQ(fp_zone_face(6, 0, ring, 0, c, 0.5, 0), fp_zone_face(6, 0, ring, 0, c, 0.5, -1));
+  // ... or when its face passes farther than FEAPREP_ZONE_KEEP r from the center: 0.2 below
+  // the edge u_0 u_3 that the new f_2 and f_3 share, inside f_3
+  const real3 low = P(-0.3, -0.2, 0);
+  EXPECT_EQ(fp_zone_face(6, 0, ring, 0, low, 0.5, 2), 2);   // 0.2 <= 0.7 * 0.5: stays
+  EXPECT_EQ(fp_zone_face(6, 0, ring, 0, low, 0.25, 2), 3);  // 0.2 > 0.7 * 0.25: the nearest
 }
 
 //  The whole candidate: a pyramid whose apex is higher than its zone radius cannot go; a
