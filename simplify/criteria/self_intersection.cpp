@@ -73,19 +73,32 @@ double segment_tri_dist2(const Vec3& p, const Vec3& q, const Vec3* t) {
   return d;
 }
 
+// A triangle's plane: its area-weighted normal and that normal's squared length (computed
+// once per triangle, not once per pair).
+struct Plane {
+  Vec3 n;
+  double n2;
+};
+Plane plane_of(const Vec3* t) {
+  Plane pl;
+  pl.n = (t[1] - t[0]) % (t[2] - t[0]);
+  pl.n2 = pl.n | pl.n;
+  return pl;
+}
+
 // Side of the plane of t for each point q[i]: +1 / -1 when farther than the margin (eps, or a
-// tiny angle seen from t[0] for points near it), 0 when (nearly) on the plane.
-void plane_sides(const Vec3* t, const Vec3* q, int n, double eps, int* side) {
-  const Vec3 nrm = (t[1] - t[0]) % (t[2] - t[0]);
-  const double len = nrm.norm();
+// tiny angle seen from t[0] for points near it), 0 when (nearly) on the plane. Compared
+// squared (|n . d| / |n| > margin), so no square root.
+void plane_sides(const Vec3& t0, const Plane& pl, const Vec3* q, int n, double eps, int* side) {
   for (int i = 0; i < n; ++i) {
-    if (!(len > 0)) {
+    if (!(pl.n2 > 0)) {
       side[i] = 0;
       continue;
     }
-    const double d = (nrm | (q[i] - t[0])) / len;  // signed distance
-    const double margin = std::max(eps, 1e-7 * (q[i] - t[0]).norm());
-    side[i] = d > margin ? 1 : d < -margin ? -1 : 0;
+    const Vec3 d = q[i] - t0;
+    const double dot = pl.n | d;
+    const double margin2 = std::max(eps * eps, 1e-14 * (d | d));
+    side[i] = dot * dot > margin2 * pl.n2 ? (dot > 0 ? 1 : -1) : 0;
   }
 }
 bool all_same_nonzero(const int* side, int n) {
@@ -174,9 +187,8 @@ bool edge_axes_separate(const Vec3* a, const Vec3* b, double eps) {
   return false;
 }
 
-}  // namespace
-
-bool triangles_conflict(const TriRef& a, const TriRef& b, double eps) {
+// triangles_conflict with the two planes given.
+bool conflict(const TriRef& a, const Plane& pa, const TriRef& b, const Plane& pb, double eps) {
   int shared = 0, ia[3], ib[3];
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
@@ -188,9 +200,9 @@ bool triangles_conflict(const TriRef& a, const TriRef& b, double eps) {
   const double eps2 = eps * eps;
   if (shared == 0) {
     int sa[3], sb[3];
-    plane_sides(b.p, a.p, 3, eps, sa);
+    plane_sides(b.p[0], pb, a.p, 3, eps, sa);
     if (all_same_nonzero(sa, 3)) return false;
-    plane_sides(a.p, b.p, 3, eps, sb);
+    plane_sides(a.p[0], pa, b.p, 3, eps, sb);
     if (all_same_nonzero(sb, 3)) return false;
     if (all_zero(sa, 3)) return !coplanar_separated(a.p, b.p, eps);
     if (edge_axes_separate(a.p, b.p, eps)) return false;
@@ -207,9 +219,9 @@ bool triangles_conflict(const TriRef& a, const TriRef& b, double eps) {
     const Vec3 &b1 = b.p[(j + 1) % 3], &b2 = b.p[(j + 2) % 3];
     const Vec3 qa[2] = {a1, a2}, qb[2] = {b1, b2};
     int sa[2], sb[2];
-    plane_sides(b.p, qa, 2, eps, sa);
+    plane_sides(b.p[0], pb, qa, 2, eps, sa);
     if (all_same_nonzero(sa, 2)) return false;
-    plane_sides(a.p, qb, 2, eps, sb);
+    plane_sides(a.p[0], pa, qb, 2, eps, sb);
     if (all_same_nonzero(sb, 2)) return false;
     if (all_zero(sa, 2) || all_zero(sb, 2)) {
       // (nearly) coplanar: a triangle lies inside its wedge at p, so they meet beyond p
@@ -223,14 +235,18 @@ bool triangles_conflict(const TriRef& a, const TriRef& b, double eps) {
     return crossing_enters_wedge(p, a1, a2, b1, b2, sb, eps) || crossing_enters_wedge(p, b1, b2, a1, a2, sa, eps);
   }
   if (shared == 2) {
-    const Vec3 na = (a.p[1] - a.p[0]) % (a.p[2] - a.p[0]);
-    const Vec3 nb = (b.p[1] - b.p[0]) % (b.p[2] - b.p[0]);
-    const double l = na.norm() * nb.norm();
+    const double l = std::sqrt(pa.n2) * std::sqrt(pb.n2);
     if (!(l > 0)) return true;
     // consistently oriented neighbours traverse the edge oppositely; folded = normals opposite
-    return (na | nb) < -0.99999 * l;
+    return (pa.n | pb.n) < -0.99999 * l;
   }
   return true;
+}
+
+}  // namespace
+
+bool triangles_conflict(const TriRef& a, const TriRef& b, double eps) {
+  return conflict(a, plane_of(a.p), b, plane_of(b.p), eps);
 }
 
 namespace {
@@ -353,15 +369,17 @@ bool ring_is_flat(const Vec3& v, const Vec3* ring, int n, double eps) {
 bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, GridScratch* scratch,
                          const std::vector<TriRef>& fresh, const Mesh::FaceHandle* replaced, int n_replaced,
                          double eps) {
+  const size_t nt = std::min<size_t>(fresh.size(), FEAPREP_MAX_VALENCE);
+  Plane plane[FEAPREP_MAX_VALENCE];
+  for (size_t t = 0; t < nt; ++t) plane[t] = plane_of(fresh[t].p);
   // the new faces among themselves
-  for (size_t i = 0; i < fresh.size(); ++i)
-    for (size_t j = i + 1; j < fresh.size(); ++j)
-      if (triangles_conflict(fresh[i], fresh[j], eps)) return true;
+  for (size_t i = 0; i < nt; ++i)
+    for (size_t j = i + 1; j < nt; ++j)
+      if (conflict(fresh[i], plane[i], fresh[j], plane[j], eps)) return true;
   // boxes of the new faces (padded by eps) and of all of them
   const Vec3 pad(eps, eps, eps);
   std::array<Vec3, 2> box[FEAPREP_MAX_VALENCE];
   Vec3 lo(INFINITY, INFINITY, INFINITY), hi(-INFINITY, -INFINITY, -INFINITY);
-  const size_t nt = std::min<size_t>(fresh.size(), FEAPREP_MAX_VALENCE);
   for (size_t t = 0; t < nt; ++t) {
     box[t] = {fresh[t].p[0], fresh[t].p[0]};
     for (int c = 1; c < 3; ++c) {
@@ -403,12 +421,18 @@ bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, GridScratch* scrat
     }
     if (flo[0] > hi[0] || flo[1] > hi[1] || flo[2] > hi[2] || fhi[0] < lo[0] || fhi[1] < lo[1] || fhi[2] < lo[2])
       return true;
+    bool planed = false;
+    Plane other_plane;
     for (size_t t = 0; t < nt; ++t) {
       const auto& b = box[t];
       if (b[0][0] > fhi[0] || b[0][1] > fhi[1] || b[0][2] > fhi[2] || b[1][0] < flo[0] || b[1][1] < flo[1] ||
           b[1][2] < flo[2])
         continue;
-      if (triangles_conflict(fresh[t], other, eps)) {
+      if (!planed) {
+        other_plane = plane_of(other.p);
+        planed = true;
+      }
+      if (conflict(fresh[t], plane[t], other, other_plane, eps)) {
         hit = true;
         return true;
       }
