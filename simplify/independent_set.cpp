@@ -1,35 +1,108 @@
 // independent_set.cpp: the greedy independent set of paper 4.1 and Example 2: visit the
 // vertices flattest first; take one unless a 1-ring neighbour was taken, then block its ring.
+//
+// Large sets are built as two halves side by side: the eligible vertices below and above the
+// median index (the mesh is in Morton order, so the halves are two regions of the part). Each
+// half runs the greedy visit on its own vertices only and blocks only its own; where two taken
+// vertices meet across the split, the one the serial visit would reach first stays.
+// The split depends on the vertices only, never on the thread count, so neither does the set.
 #include <algorithm>
-#include <numeric>
 
+#include "common/parallel_for.h"
 #include "simplify/pass.h"
 
 namespace feaprep {
+namespace {
+
+// Eligible vertices from which on the set is built as two halves.
+constexpr size_t kSplitVertices = 20000;
+
+// mark values: 0 free, 1 blocked (a neighbour was taken), 2 taken
+constexpr std::uint8_t kBlocked = 1, kTaken = 2;
+
+// Flattest first: (curvature, index) is a total order, so the set is the same on every run.
+// Most vertices of a CAD part are flat (curvature exactly 0) and already in index order: only
+// the others need sorting.
+void sort_flattest_first(const std::vector<double>& curvature, std::vector<int>::iterator begin,
+                         std::vector<int>::iterator end) {
+  const auto flat_end = std::stable_partition(begin, end, [&](int i) { return curvature[i] == 0; });
+  std::sort(flat_end, end, [&](int a, int b) { return curvature[a] != curvature[b] ? curvature[a] < curvature[b] : a < b; });
+}
+
+// The greedy visit over `order`, blocking only vertices in [lo, hi); taken vertices with a
+// neighbour outside go to `border` too. touched: every mark set, for the reset.
+void greedy(const Mesh& m, const std::vector<int>& order, size_t begin, size_t end, int lo, int hi,
+            std::vector<std::uint8_t>* mark, std::vector<int>* taken, std::vector<int>* border,
+            std::vector<int>* touched) {
+  std::vector<std::uint8_t>& mk = *mark;
+  for (size_t t = begin; t < end; ++t) {
+    const int i = order[t];
+    if (mk[i]) continue;
+    taken->push_back(i);
+    mk[i] = kTaken;
+    touched->push_back(i);
+    bool crosses = false;
+    for (auto u : m.vv_range(Mesh::VertexHandle(i))) {
+      const int k = u.idx();
+      if (k < lo || k >= hi) {
+        crosses = true;
+        continue;
+      }
+      if (!mk[k]) {
+        mk[k] = kBlocked;
+        touched->push_back(k);
+      }
+    }
+    if (crosses) border->push_back(i);
+  }
+}
+
+}  // namespace
 
 std::vector<int> greedy_independent_set(const Mesh& m, const std::vector<double>& curvature,
-                                        std::vector<int> order, std::vector<std::uint8_t>* blocked) {
-  // (curvature, index): a total order, so the set is the same on every run. Most vertices of
-  // a CAD part are flat (curvature exactly 0) and already in index order: only the others
-  // need sorting.
-  const auto flat_end = std::stable_partition(order.begin(), order.end(), [&](int i) { return curvature[i] == 0; });
-  std::sort(flat_end, order.end(), [&](int a, int b) {
-    return curvature[a] != curvature[b] ? curvature[a] < curvature[b] : a < b;
-  });
+                                        std::vector<int> order, std::vector<std::uint8_t>* blocked, int threads) {
   std::vector<std::uint8_t>& mark = *blocked;
   mark.resize(m.n_vertices(), 0);
-  std::vector<int> chosen, touched;
-  for (int i : order) {
-    if (mark[i]) continue;
-    chosen.push_back(i);
-    mark[i] = 1;
-    touched.push_back(i);
-    for (auto u : m.vv_range(Mesh::VertexHandle(i))) {
-      if (!mark[u.idx()]) touched.push_back(u.idx());
-      mark[u.idx()] = 1;
-    }
+  const int n_all = static_cast<int>(m.n_vertices());
+  std::vector<int> chosen;
+  if (order.size() < kSplitVertices) {
+    sort_flattest_first(curvature, order.begin(), order.end());
+    std::vector<int> border, touched;
+    greedy(m, order, 0, order.size(), 0, n_all, &mark, &chosen, &border, &touched);
+    for (int i : touched) mark[i] = 0;
+    return chosen;
   }
-  for (int i : touched) mark[i] = 0;
+  // two halves of the eligible vertices (ascending index), split at the median index
+  const size_t h = order.size() / 2;
+  const int split = order[h];
+  std::vector<int> taken[2], border[2], touched[2];
+  parallel_for(2, threads, 1, [&](long k) {
+    const size_t b = k == 0 ? 0 : h, e = k == 0 ? h : order.size();
+    sort_flattest_first(curvature, order.begin() + b, order.begin() + e);
+    greedy(m, order, b, e, k == 0 ? 0 : split, k == 0 ? split : n_all, &mark, &taken[k], &border[k], &touched[k]);
+  });
+  // Where two taken vertices meet across the split, the one the serial visit would have
+  // reached first (flatter, then lower index) stays: the border vertices are settled in that
+  // order, each dropped when a neighbour across the split that comes earlier stays taken.
+  auto earlier = [&](int a, int b) { return curvature[a] != curvature[b] ? curvature[a] < curvature[b] : a < b; };
+  std::vector<int> settle(border[0]);
+  settle.insert(settle.end(), border[1].begin(), border[1].end());
+  std::sort(settle.begin(), settle.end(), earlier);
+  for (int i : settle)
+    for (auto u : m.vv_range(Mesh::VertexHandle(i)))
+      if ((u.idx() < split) != (i < split) && mark[u.idx()] == kTaken && earlier(u.idx(), i)) {
+        mark[i] = kBlocked;
+        break;
+      }
+  std::vector<int> kept[2];
+  for (int k = 0; k < 2; ++k)
+    for (int i : taken[k])
+      if (mark[i] == kTaken) kept[k].push_back(i);
+  // both halves are flattest first: merge them into that order
+  chosen.resize(kept[0].size() + kept[1].size());
+  std::merge(kept[0].begin(), kept[0].end(), kept[1].begin(), kept[1].end(), chosen.begin(), earlier);
+  for (const auto& t : touched)
+    for (int i : t) mark[i] = 0;
   return chosen;
 }
 

@@ -236,7 +236,7 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
                  st->live.end());
   VertexSurvey& survey = st->survey;
   survey_vertices(s, st->live, st->stuck, &st->dirty, options.collapse_boundary, st->threads, &survey);
-  const std::vector<int> chosen = greedy_independent_set(m, survey.curvature, survey.eligible, &st->blocked);
+  const std::vector<int> chosen = greedy_independent_set(m, survey.curvature, survey.eligible, &st->blocked, st->threads);
   res.candidates = static_cast<long>(chosen.size());
   res.t_select = seconds_since(t0);
 

@@ -96,11 +96,13 @@ struct PassCandidates {
 };
 
 // independent_set.cpp: greedy independent set over vertices sorted by (curvature, idx) among
-// those with allowed != 0; no two chosen vertices are 1-ring neighbours.
-// eligible: vertex idx in ascending order; blocked: scratch per vertex idx, all 0 on entry
-// and on return.
+// those with allowed != 0; no two chosen vertices are 1-ring neighbours. Returned in that
+// order. Large sets are built as two halves side by side (the result does not depend on
+// `threads`). eligible: vertex idx in ascending order; blocked: scratch per vertex idx, all 0
+// on entry and on return.
 std::vector<int> greedy_independent_set(const Mesh& m, const std::vector<double>& curvature,
-                                        std::vector<int> eligible, std::vector<std::uint8_t>* blocked);
+                                        std::vector<int> eligible, std::vector<std::uint8_t>* blocked,
+                                        int threads);
 
 // batch.cpp: rings and zones of the chosen vertices, packed into rows of equal valence.
 // ring_scratch: kept by the caller across passes (grown as needed, never shrunk).
