@@ -311,7 +311,9 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads) {
   start_.assign(cells + 1, 0);
   head_.assign(cells, -1);
   for (auto& pool : pools_) pool.clear();
-  // a counting sort of (cell, face) pairs
+  // A counting sort of (cell, face) pairs, in parts of consecutive faces side by side: each
+  // part counts its pairs per cell, a cell's slots go to the parts in order, and each part fills
+  // its own. The order within a cell is the faces' order, whatever the number of parts.
   auto each_cell = [&](const BoxedFace& b, auto&& fn) {
     int c0[3], c1[3];
     cell_range(Vec3(b.lo[0], b.lo[1], b.lo[2]), Vec3(b.hi[0], b.hi[1], b.hi[2]), c0, c1);
@@ -319,11 +321,36 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads) {
       for (int y = c0[1]; y <= c1[1]; ++y)
         for (int x = c0[0]; x <= c1[0]; ++x) fn(cell_index(x, y, z));
   };
-  for (const auto& b : boxes) each_cell(b, [&](long c) { ++start_[c + 1]; });
-  for (long c = 0; c < cells; ++c) start_[c + 1] += start_[c];
-  items_.resize(start_[cells]);
-  std::vector<int> fill(start_.begin(), start_.end() - 1);
-  for (const auto& b : boxes) each_cell(b, [&](long c) { items_[fill[c]++] = b; });
+  const long n = static_cast<long>(boxes.size());
+  const int parts = n < 65536 ? 1 : std::clamp(threads, 1, 4);
+  auto part_range = [&](int p, long* b, long* e) {
+    *b = n * p / parts;
+    *e = n * (p + 1) / parts;
+  };
+  std::vector<std::vector<int>> slot(parts, std::vector<int>(cells, 0));  // counts, then next slots
+  parallel_for(parts, threads, 1, [&](long p) {
+    long b, e;
+    part_range(static_cast<int>(p), &b, &e);
+    std::vector<int>& count = slot[p];
+    for (long i = b; i < e; ++i) each_cell(boxes[i], [&](long c) { ++count[c]; });
+  });
+  int run = 0;
+  for (long c = 0; c < cells; ++c) {
+    start_[c] = run;
+    for (int p = 0; p < parts; ++p) {
+      const int k = slot[p][c];
+      slot[p][c] = run;
+      run += k;
+    }
+  }
+  start_[cells] = run;
+  items_.resize(run);
+  parallel_for(parts, threads, 1, [&](long p) {
+    long b, e;
+    part_range(static_cast<int>(p), &b, &e);
+    std::vector<int>& next = slot[p];
+    for (long i = b; i < e; ++i) each_cell(boxes[i], [&](long c) { items_[next[c]++] = boxes[i]; });
+  });
 }
 
 void FaceGrid::cell_range(const Vec3& lo, const Vec3& hi, int* c0, int* c1) const {
