@@ -79,7 +79,8 @@ bound on malformed OBJ, OFF and PLY files. In particular:
   indices must refer to vertices defined before the face, texture and normal indices must exist.
 - OFF: ASCII only (`OFF BINARY` is refused); the counts on a line of their own after `OFF`; no
   `#` comments after the first line (OpenMesh's reader takes them for data); exactly the
-  declared number of vertex and face lines; face records `k i1 .. ik` with k >= 3.
+  declared number of vertex and face lines; face records `k i1 .. ik` with k >= 3 and
+  nothing after the indices (no face colours: OpenMesh would take them for the next count).
 - PLY: the header line by line (`format`, `element`, `property`, `comment`, `obj_info`,
   `end_header`), a `vertex` element with x, y, z and a `face` element with a `vertex_indices`
   list; the data, ASCII or binary, walked against the header (counts, list lengths, indices

@@ -6,12 +6,13 @@
 #   thread   ThreadSanitizer, the unit and property tests: the threaded parts
 #            (simplifier passes, assembly, recovery, the PCG)                 (build-tsan/)
 #   all      both
-#   ci       both, bounded for CI (.ci/run): under ASan + UBSan every test but the
-#            longest loop runs (the examples, the TetGen retry and impossible-target runs,
-#            the signal and limit stops: minutes each under ASan, and the same code as the
-#            fault and loop tests that do run); under TSan the unit and property tests but
-#            the long FE convergence and CalculiX checks (tens of seconds to minutes each
-#            under TSan; Solver.SameResultWithOneAndTwoThreads covers the threaded assembly)
+#   ci       both, bounded for CI (.ci/run): under ASan + UBSan every test but the five
+#            longest loop runs (the two examples, the kill-and-resume comparison, the TetGen
+#            retry and impossible-target runs: 2 to 13 minutes each under ASan, and the same
+#            code as the fault and loop tests that do run); under TSan the unit and property
+#            tests but the four longest FE checks (the cantilever and plate convergence, P2
+#            effectivity, the adapted L-bracket: 2 to over 30 minutes each under TSan;
+#            Solver.SameResultWithOneAndTwoThreads covers the threaded assembly)
 # Any report fails the test that caused it (the sanitizers abort on the first finding). The
 # libraries from Debian (OpenMesh, VTK, TetGen, CHOLMOD) are not instrumented; their inline
 # header code is. tests/sanitizers/ holds the suppressions for findings inside them.
@@ -31,8 +32,8 @@ supp="$here/tests/sanitizers"
 asan_exclude="^$"   # nothing
 tsan_exclude="^$"
 if [ "$which" = ci ]; then
-  asan_exclude='LoopExamples\.|CliRun\.(TetGenRefusals|ImpossibleTarget)|CliStop\.(Sig|MaxTime)'
-  tsan_exclude='Estimator\.(AdaptedMeshes|Effectivity)|CalculiX\.|Solver\.(PlateWithHole|CantileverConverges)'
+  asan_exclude='LoopExamples\.|CliRun\.(TetGenRefusals|ImpossibleTarget)'
+  tsan_exclude='Estimator\.(AdaptedMeshes|EffectivityP2)|Solver\.(PlateWithHole|CantileverConverges)'
 fi
 if [ "$which" = address ] || [ "$which" = all ] || [ "$which" = ci ]; then
   build "$here/build-asan" address,undefined

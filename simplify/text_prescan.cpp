@@ -246,11 +246,12 @@ void scan_face_record(const std::string& path, std::istream& ss, long nv, long* 
       fail(path, "face", *tri, "vertex index out of range (" + std::to_string(v) + ", the file has " + std::to_string(nv) + " vertices)");
     idx.push_back(v);
   }
-  while (ss >> t) {
-    char* end = nullptr;
-    std::strtod(t.c_str(), &end);
-    if (end == t.c_str() || *end != '\0') fail(path, "face", *tri, "unexpected '" + excerpt(t) + "' after the vertex indices");
-  }
+  // Nothing may follow the indices: OpenMesh's reader (asked for no face colours) leaves any
+  // further value in the stream and takes it for the next face's vertex count, so a colour
+  // there misreads every later face, and a -1 (fuzzing found it) became a count of four
+  // billion.
+  if (ss >> t)
+    fail(path, "face", *tri, "unexpected '" + excerpt(t) + "' after the vertex indices (face colours are not supported)");
   if (has_repeat(idx)) fail(path, "face", *tri, "repeated vertex (" + join(idx) + ")");
   *tri += k - 2;
 }
