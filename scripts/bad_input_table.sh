@@ -77,7 +77,8 @@ bound on malformed OBJ, OFF and PLY files. In particular:
 
 - OBJ: every face corner is `v`, `v/t`, `v/t/n` or `v//n` with non-zero integer indices; vertex
   indices must refer to vertices defined before the face, texture and normal indices must exist.
-- OFF: ASCII only (`OFF BINARY` is refused); the counts on a line of their own after `OFF`; no
+- OFF: ASCII only (`OFF BINARY` is refused); the keyword `[ST][C][N][4][n]OFF`; the counts
+  (vertices, faces and optionally edges, nothing else) on a line of their own after it; no
   `#` comments after the first line (OpenMesh's reader takes them for data); exactly the
   declared number of vertex and face lines; face records `k i1 .. ik` with k >= 3 and
   nothing after the indices (no face colours: OpenMesh would take them for the next count).

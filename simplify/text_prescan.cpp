@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <array>
+#include <regex>
 #include <sstream>
 #include <vector>
 
@@ -201,7 +202,9 @@ void check_off(const std::string& path, std::uintmax_t size) {
   std::istringstream h(line);
   std::string magic;
   h >> magic;
-  if (magic.find("OFF") == std::string::npos) fail(path, "not an OFF file: first line is '" + excerpt(line) + "'");
+  // the keyword of the OFF format: [ST][C][N][4][n]OFF (OpenMesh reads these letters as options)
+  static const std::regex keyword("(ST)?C?N?4?n?OFF");
+  if (!std::regex_match(magic, keyword)) fail(path, "not an OFF file: first line is '" + excerpt(line) + "'");
   // OpenMesh's binary OFF reader trusts its counts; binary OFF is rare enough to refuse
   if (line.find("BINARY") != std::string::npos) fail(path, "binary OFF is not supported (use ASCII OFF, PLY or STL)");
   long nv = -1, nf = -1;
@@ -210,8 +213,12 @@ void check_off(const std::string& path, std::uintmax_t size) {
     fail(path, "line 1: '" + excerpt(line) + "': put the counts on a line of their own after '" + magic + "' (OpenMesh's reader expects them there)");
   {
     if (!data_line(in, &line)) fail(path, "truncated: no vertex and face counts");
+    // vertices, faces and (unused) edges, nothing else: OpenMesh reads on from the next token
     std::istringstream c(line);
-    if (!(c >> nv >> nf)) fail(path, "bad counts line '" + excerpt(line) + "'");
+    long ne = 0;
+    std::string more;
+    if (!(c >> nv >> nf) || (!(c >> ne) && !c.eof()) || (c >> more))
+      fail(path, "bad counts line '" + excerpt(line) + "' (expected: vertices faces [edges])");
   }
   if (nv < 0 || nf < 0) fail(path, "negative vertex or face count");
   // every vertex and face takes a line of at least two bytes
@@ -228,9 +235,9 @@ void check_off(const std::string& path, std::uintmax_t size) {
                    " faces its header declares (wrong counts?)");
 }
 
-// One "k i1 .. ik [colour...]" face record (OFF and ASCII PLY) of a file with nv vertices:
-// an error unless k >= 3, the k indices are integers in [0, nv) and distinct, and anything
-// after them is a number; advances the triangle count *tri by the triangles it will become.
+// One "k i1 .. ik" face record of an OFF file with nv vertices: an error unless k >= 3, the k
+// indices are integers in [0, nv) and distinct, and nothing follows them; advances the
+// triangle count *tri by the triangles it will become.
 // (OpenMesh's readers take k and the indices on trust: a negative k allocated gigabytes.)
 void scan_face_record(const std::string& path, std::istream& ss, long nv, long* tri) {
   std::string t;
