@@ -11,7 +11,7 @@
 #            retry and impossible-target runs: 2 to 13 minutes each under ASan, and the same
 #            code as the fault and loop tests that do run); under TSan the unit and property
 #            tests but the four longest FE checks (the cantilever and plate convergence, P2
-#            effectivity, the adapted L-bracket: 2 to over 30 minutes each under TSan;
+#            effectivity, the adapted L-bracket: 100 s to 26 minutes each under TSan;
 #            Solver.SameResultWithOneAndTwoThreads covers the threaded assembly)
 # Any report fails the test that caused it (the sanitizers abort on the first finding). The
 # libraries from Debian (OpenMesh, VTK, TetGen, CHOLMOD) are not instrumented; their inline
