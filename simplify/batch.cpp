@@ -4,7 +4,6 @@
 // Two parallel sweeps around a cheap serial one: (1) each candidate's ring and zone count,
 // (2) serial: rows and offsets, in candidate order, (3) each candidate fills its slots.
 #include <algorithm>
-#include <array>
 
 #include "common/parallel_for.h"
 #include "simplify/curvature.h"

@@ -21,12 +21,16 @@ constexpr size_t kSplitVertices = 20000;
 constexpr std::uint8_t kBlocked = 1, kTaken = 2;
 
 // Flattest first: (curvature, index) is a total order, so the set is the same on every run.
+bool flatter(const std::vector<double>& curvature, int a, int b) {
+  return curvature[a] != curvature[b] ? curvature[a] < curvature[b] : a < b;
+}
+
 // Most vertices of a CAD part are flat (curvature exactly 0) and already in index order: only
 // the others need sorting.
 void sort_flattest_first(const std::vector<double>& curvature, std::vector<int>::iterator begin,
                          std::vector<int>::iterator end) {
   const auto flat_end = std::stable_partition(begin, end, [&](int i) { return curvature[i] == 0; });
-  std::sort(flat_end, end, [&](int a, int b) { return curvature[a] != curvature[b] ? curvature[a] < curvature[b] : a < b; });
+  std::sort(flat_end, end, [&](int a, int b) { return flatter(curvature, a, b); });
 }
 
 // The greedy visit over `order`, blocking only vertices in [lo, hi); taken vertices with a
@@ -84,7 +88,7 @@ std::vector<int> greedy_independent_set(const Mesh& m, const std::vector<double>
   // Where two taken vertices meet across the split, the one the serial visit would have
   // reached first (flatter, then lower index) stays: the border vertices are settled in that
   // order, each dropped when a neighbour across the split that comes earlier stays taken.
-  auto earlier = [&](int a, int b) { return curvature[a] != curvature[b] ? curvature[a] < curvature[b] : a < b; };
+  auto earlier = [&](int a, int b) { return flatter(curvature, a, b); };
   std::vector<int> settle(border[0]);
   settle.insert(settle.end(), border[1].begin(), border[1].end());
   std::sort(settle.begin(), settle.end(), earlier);
