@@ -161,43 +161,74 @@ FP_FN int fp_edge_flip_ok(int n, int open, real3 v, const real3* ring, int j, re
   return 1;
 }
 
-/* Squared distance from p to triangle (a, b, c): the closest-point construction of
- * Ericson, "Real-Time Collision Detection", 5.1.5, by Voronoi regions. */
-FP_FN real fp_point_triangle_dist2(real3 p, real3 a, real3 b, real3 c) {
-  real3 ab = v_sub(b, a), ac = v_sub(c, a), ap = v_sub(p, a);
+/* A triangle (a, b, c) with what every distance and ball test against it reuses: its edge
+ * vectors, normal and box. The zone tests make one per new triangle of a candidate edge and
+ * test all the zones against it, instead of recomputing these for every zone. */
+typedef struct {
+  real3 a, b, c;
+  real3 ab, ac, bc, ca; /* b - a, c - a, c - b, a - c */
+  real3 n;              /* ab x ac */
+  real nn;              /* |n|^2 */
+  real3 lo, hi;         /* bounding box */
+} fp_tri;
+
+FP_FN fp_tri fp_tri_make(real3 a, real3 b, real3 c) {
+  fp_tri t;
+  t.a = a;
+  t.b = b;
+  t.c = c;
+  t.ab = v_sub(b, a);
+  t.ac = v_sub(c, a);
+  t.bc = v_sub(c, b);
+  t.ca = v_sub(a, c);
+  t.n = v_cross(t.ab, t.ac);
+  t.nn = v_len2(t.n);
+  t.lo = v_make(fp_min(a.x, fp_min(b.x, c.x)), fp_min(a.y, fp_min(b.y, c.y)), fp_min(a.z, fp_min(b.z, c.z)));
+  t.hi = v_make(fp_max(a.x, fp_max(b.x, c.x)), fp_max(a.y, fp_max(b.y, c.y)), fp_max(a.z, fp_max(b.z, c.z)));
+  return t;
+}
+
+/* Squared distance from p to triangle t: the closest-point construction of Ericson,
+ * "Real-Time Collision Detection", 5.1.5, by Voronoi regions. */
+FP_FN real fp_point_tri_dist2(real3 p, const fp_tri* t) {
+  real3 ab = t->ab, ac = t->ac, ap = v_sub(p, t->a);
   real d1 = v_dot(ab, ap), d2 = v_dot(ac, ap);
   if (d1 <= 0 && d2 <= 0) return v_len2(ap); /* vertex a */
-  real3 bp = v_sub(p, b);
+  real3 bp = v_sub(p, t->b);
   real d3 = v_dot(ab, bp), d4 = v_dot(ac, bp);
   if (d3 >= 0 && d4 <= d3) return v_len2(bp); /* vertex b */
   real vc = d1 * d4 - d3 * d2;
   if (vc <= 0 && d1 >= 0 && d3 <= 0) { /* edge ab */
-    real t = d1 / (d1 - d3);
-    return v_len2(v_sub(ap, v_scale(ab, t)));
+    real s = d1 / (d1 - d3);
+    return v_len2(v_sub(ap, v_scale(ab, s)));
   }
-  real3 cp = v_sub(p, c);
+  real3 cp = v_sub(p, t->c);
   real d5 = v_dot(ab, cp), d6 = v_dot(ac, cp);
   if (d6 >= 0 && d5 <= d6) return v_len2(cp); /* vertex c */
   real vb = d5 * d2 - d1 * d6;
   if (vb <= 0 && d2 >= 0 && d6 <= 0) { /* edge ac */
-    real t = d2 / (d2 - d6);
-    return v_len2(v_sub(ap, v_scale(ac, t)));
+    real s = d2 / (d2 - d6);
+    return v_len2(v_sub(ap, v_scale(ac, s)));
   }
   real va = d3 * d6 - d5 * d4;
   if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) { /* edge bc */
-    real t = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-    return v_len2(v_sub(bp, v_scale(v_sub(c, b), t)));
+    real s = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    return v_len2(v_sub(bp, v_scale(t->bc, s)));
   }
   /* interior: distance to the plane */
-  real3 nrm = v_cross(ab, ac);
-  real h = v_dot(ap, nrm);
-  return h * h / v_len2(nrm);
+  real h = v_dot(ap, t->n);
+  return h * h / t->nn;
 }
 
-/* Does the ball (c, r) meet triangle (a, b, t)? The same answer as
- * fp_point_triangle_dist2(c, a, b, t) <= r * r, reached faster for the two common cases: the
- * ball far from the triangle's plane (no), and the center above the triangle's interior (yes,
- * once the plane is within r). Only the rest needs the edge distances. */
+FP_FN real fp_point_triangle_dist2(real3 p, real3 a, real3 b, real3 c) {
+  fp_tri t = fp_tri_make(a, b, c);
+  return fp_point_tri_dist2(p, &t);
+}
+
+/* Does the ball (p, r) meet triangle t? The same answer as fp_point_tri_dist2(p, t) <= r^2,
+ * reached faster for the two common cases: the ball far from the triangle's plane (no), and
+ * the center above the triangle's interior (yes, once the plane is within r). Only the rest
+ * needs the edge distances. */
 FP_FN real fp_segment_point_dist2(real3 p, real3 a, real3 b) {
   real3 ab = v_sub(b, a), ap = v_sub(p, a);
   real t = v_dot(ap, ab);
@@ -206,25 +237,28 @@ FP_FN real fp_segment_point_dist2(real3 p, real3 a, real3 b) {
   if (t >= l) return v_len2(v_sub(p, b));
   return v_len2(ap) - t * t / l;
 }
-FP_FN int fp_ball_meets_triangle(real3 c, real r, real3 a, real3 b, real3 t) {
-  real3 n = v_cross(v_sub(b, a), v_sub(t, a));
-  real nn = v_len2(n);
-  real h = v_dot(v_sub(c, a), n);
+FP_FN int fp_ball_meets_tri(real3 p, real r, const fp_tri* t) {
+  real h = v_dot(v_sub(p, t->a), t->n);
   real r2 = r * r;
-  if (h * h > r2 * nn) return 0; /* farther than r from the plane */
-  if (nn > 0 && v_dot(v_cross(v_sub(b, a), v_sub(c, a)), n) >= 0 && v_dot(v_cross(v_sub(t, b), v_sub(c, b)), n) >= 0 &&
-      v_dot(v_cross(v_sub(a, t), v_sub(c, t)), n) >= 0)
+  if (h * h > r2 * t->nn) return 0; /* farther than r from the plane */
+  if (t->nn > 0 && v_dot(v_cross(t->ab, v_sub(p, t->a)), t->n) >= 0 &&
+      v_dot(v_cross(t->bc, v_sub(p, t->b)), t->n) >= 0 && v_dot(v_cross(t->ca, v_sub(p, t->c)), t->n) >= 0)
     return 1; /* above the interior, within r of the plane */
-  return fp_segment_point_dist2(c, a, b) <= r2 || fp_segment_point_dist2(c, b, t) <= r2 ||
-         fp_segment_point_dist2(c, t, a) <= r2;
+  return fp_segment_point_dist2(p, t->a, t->b) <= r2 || fp_segment_point_dist2(p, t->b, t->c) <= r2 ||
+         fp_segment_point_dist2(p, t->c, t->a) <= r2;
+}
+
+FP_FN int fp_ball_meets_triangle(real3 p, real r, real3 a, real3 b, real3 c) {
+  fp_tri t = fp_tri_make(a, b, c);
+  return fp_ball_meets_tri(p, r, &t);
 }
 
 /* Cheap box test (paper 5.5, intersect2D): does the sphere's bounding box overlap the
  * triangle's bounding box? */
-FP_FN int fp_sphere_box_overlap(real3 c, real r, real3 a, real3 b, real3 t) {
-  if (c.x + r < fp_min(a.x, fp_min(b.x, t.x)) || c.x - r > fp_max(a.x, fp_max(b.x, t.x))) return 0;
-  if (c.y + r < fp_min(a.y, fp_min(b.y, t.y)) || c.y - r > fp_max(a.y, fp_max(b.y, t.y))) return 0;
-  if (c.z + r < fp_min(a.z, fp_min(b.z, t.z)) || c.z - r > fp_max(a.z, fp_max(b.z, t.z))) return 0;
+FP_FN int fp_sphere_tri_box_overlap(real3 p, real r, const fp_tri* t) {
+  if (p.x + r < t->lo.x || p.x - r > t->hi.x) return 0;
+  if (p.y + r < t->lo.y || p.y - r > t->hi.y) return 0;
+  if (p.z + r < t->lo.z || p.z - r > t->hi.z) return 0;
   return 1;
 }
 
@@ -237,32 +271,49 @@ FP_FN int fp_sphere_box_overlap(real3 c, real r, real3 a, real3 b, real3 t) {
  * instead of 116, rocker-arm 214 instead of 220); 0.7 tests the fewest zones in full. */
 #define FEAPREP_ZONE_KEEP 0.7
 
+/* The new triangles of the collapse into u_j by ring face slot: tri[k] = (u_j, u_k, u_{k+1})
+ * for every surviving slot k (the others are left unset). */
+FP_FN void fp_new_tris(int n, int open, const real3* ring, int j, fp_tri* tri) {
+  int nf = fp_ring_faces(n, open);
+  for (int k = 0; k < nf; ++k) {
+    if (!fp_face_survives(n, open, j, k)) continue;
+    int kp = k == n - 1 ? 0 : k + 1;
+    tri[k] = fp_tri_make(ring[j], ring[k], ring[kp]);
+  }
+}
+
 /* Zone test for one error zone (center c, radius r) and the collapse into u_j (paper 5.5,
  * intersect2D then intersect3D): a surviving face slot k whose new triangle
- * (u_j, u_k, u_{k+1}) the sphere intersects, or -1 when the zone would be lost. hint is the
- * slot of the zone's current face (-1: none): when that face survives and still passes
- * within FEAPREP_ZONE_KEEP r of the center, the zone stays there (one test instead of
- * n - 2); otherwise the nearest intersecting new triangle is taken, ties to the lower slot. */
-FP_FN int fp_zone_face(int n, int open, const real3* ring, int j, real3 c, real r, int hint) {
+ * (u_j, u_k, u_{k+1}) = tri[k] (fp_new_tris) the sphere intersects, or -1 when the zone would
+ * be lost. hint is the slot of the zone's current face (-1: none): when that face survives and
+ * still passes within FEAPREP_ZONE_KEEP r of the center, the zone stays there (one test
+ * instead of n - 2); otherwise the nearest intersecting new triangle is taken, ties to the
+ * lower slot. */
+FP_FN int fp_zone_face_tris(int n, int open, const fp_tri* tri, int j, real3 c, real r, int hint) {
   real r2 = r * r;
   if (hint >= 0 && fp_face_survives(n, open, j, hint)) {
-    int hp = hint == n - 1 ? 0 : hint + 1;
-    if (fp_ball_meets_triangle(c, FEAPREP_ZONE_KEEP * r, ring[j], ring[hint], ring[hp])) return hint;
+    if (fp_ball_meets_tri(c, FEAPREP_ZONE_KEEP * r, &tri[hint])) return hint;
   }
   int best = -1;
   real best_d2 = 0;
   int nf = fp_ring_faces(n, open);
   for (int k = 0; k < nf; ++k) {
     if (!fp_face_survives(n, open, j, k)) continue;
-    int kp = k == n - 1 ? 0 : k + 1;
-    if (!fp_sphere_box_overlap(c, r, ring[j], ring[k], ring[kp])) continue;
-    real d2 = fp_point_triangle_dist2(c, ring[j], ring[k], ring[kp]);
+    if (!fp_sphere_tri_box_overlap(c, r, &tri[k])) continue;
+    real d2 = fp_point_tri_dist2(c, &tri[k]);
     if (d2 <= r2 && (best < 0 || d2 < best_d2)) {
       best = k;
       best_d2 = d2;
     }
   }
   return best;
+}
+
+/* fp_zone_face_tris for a single zone (the new triangles made here). */
+FP_FN int fp_zone_face(int n, int open, const real3* ring, int j, real3 c, real r, int hint) {
+  fp_tri tri[FEAPREP_MAX_VALENCE];
+  fp_new_tris(n, open, ring, j, tri);
+  return fp_zone_face_tris(n, open, tri, j, c, r, hint);
 }
 
 /* Orders the edges that passed the flip test by |volume variation|, smallest first

@@ -15,12 +15,14 @@ void load_ring(int n, const double* ring, real3* out) {
 
 bool all_zones_hit(int n, int open, const real3* ring, int j, int n_zones, const int* zone_id,
                    const std::int8_t* zone_hint, const ZoneTable& zones, int* zone_face) {
+  fp_tri tri[FEAPREP_MAX_VALENCE];
+  fp_new_tris(n, open, ring, j, tri);
   for (int z = 0; z < n_zones; ++z) {
     // the zone table is far larger than the caches and a candidate's zones lie all over it:
     // fetch a few zones ahead
     if (z + 8 < n_zones) __builtin_prefetch(zones.sphere + 4 * static_cast<size_t>(zone_id[z + 8]));
     const double* s = zones.sphere + 4 * static_cast<size_t>(zone_id[z]);
-    int k = fp_zone_face(n, open, ring, j, v_make(s[0], s[1], s[2]), s[3], zone_hint[z]);
+    int k = fp_zone_face_tris(n, open, tri, j, v_make(s[0], s[1], s[2]), s[3], zone_hint[z]);
     if (zone_face) zone_face[z] = k;
     if (k < 0) return false;
   }

@@ -109,15 +109,16 @@ GeneralOutcome try_general_removal(PassState* st, ApplyScope* scope, const Simpl
     zone_tri_big.resize(n_zones);
     zt = zone_tri_big.data();
   }
+  fp_tri tri[FEAPREP_MAX_VALENCE];
+  for (int t = 0; t < tr.count; ++t) tri[t] = fp_tri_make(u[tr.tri[t][0]], u[tr.tri[t][1]], u[tr.tri[t][2]]);
   for (int z = 0; z < n_zones; ++z) {
     const double* s = &st->zones.sphere[4 * static_cast<size_t>(zone_ids[z])];
     const real3 ctr = v_make(s[0], s[1], s[2]);
     int best = -1;
     double best_d2 = 0;
     for (int t = 0; t < tr.count; ++t) {
-      const real3 a = u[tr.tri[t][0]], b = u[tr.tri[t][1]], cc = u[tr.tri[t][2]];
-      if (!fp_sphere_box_overlap(ctr, s[3], a, b, cc)) continue;
-      const double d2 = fp_point_triangle_dist2(ctr, a, b, cc);
+      if (!fp_sphere_tri_box_overlap(ctr, s[3], &tri[t])) continue;
+      const double d2 = fp_point_tri_dist2(ctr, &tri[t]);
       if (d2 <= s[3] * s[3] && (best < 0 || d2 < best_d2)) {
         best = t;
         best_d2 = d2;

@@ -50,8 +50,10 @@ void unstick_ring(PassState* st, const Candidate& c, const Mesh::HalfedgeHandle*
   }
 }
 
-// Candidates in a pass from which on the apply phase runs as two halves side by side.
-constexpr long kSplitCandidates = 2000;
+// Candidates in a pass from which on the apply phase runs as two halves side by side. Small
+// parts need it too: fandisk's first passes have 500 to 1,600 candidates, and its curved rings
+// spend 5 us each in the intersection test (its first pass applied 8 -> 6 ms with halves).
+constexpr long kSplitCandidates = 200;
 
 // A scope with `share` of the room left in the volume budget and in every region.
 ApplyScope make_scope(const PassState& st, double share, int pool) {

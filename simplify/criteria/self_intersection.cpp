@@ -10,7 +10,10 @@
 #include "simplify/criteria/self_intersection.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 
 #include "common/parallel_for.h"
 #include "kernels/collapse_math.h"
@@ -250,39 +253,73 @@ bool triangles_conflict(const TriRef& a, const TriRef& b, double eps) {
 }
 
 namespace {
+// The float next to a finite f towards -inf / +inf (std::nextafter, without the library call:
+// a float's bits count up with its magnitude on either side of zero).
+float float_below(float f) {
+  if (f == 0) return -std::numeric_limits<float>::denorm_min();
+  const auto bits = std::bit_cast<std::uint32_t>(f);
+  return std::bit_cast<float>(f > 0 ? bits - 1 : bits + 1);
+}
+float float_above(float f) { return -float_below(-f); }
+// x rounded to a float outward (boxes in float must still contain the double triangle).
 float round_down(double x) {
-  float f = static_cast<float>(x);
-  return f > x ? std::nextafter(f, -INFINITY) : f;
+  const float f = static_cast<float>(x);
+  return f > x ? float_below(f) : f;
 }
 float round_up(double x) {
-  float f = static_cast<float>(x);
-  return f < x ? std::nextafter(f, INFINITY) : f;
+  const float f = static_cast<float>(x);
+  return f < x ? float_above(f) : f;
 }
 }  // namespace
 
+BoxedFace FaceGrid::boxed(int face, const Vec3& a, const Vec3& b, const Vec3& c) {
+  BoxedFace box;
+  box.face = face;
+  Vec3 lo = a, hi = a;
+  lo.minimize(b);
+  hi.maximize(b);
+  lo.minimize(c);
+  hi.maximize(c);
+  for (int k = 0; k < 3; ++k) {
+    box.lo[k] = round_down(lo[k]);
+    box.hi[k] = round_up(hi[k]);
+  }
+  return box;
+}
+
 BoxedFace FaceGrid::boxed(const Mesh& m, Mesh::FaceHandle f) {
-  BoxedFace b;
-  b.face = f.idx();
   auto he = m.halfedge_handle(f);
-  Vec3 lo = m.point(m.to_vertex_handle(he)), hi = lo;
-  for (int k = 0; k < 2; ++k) {
-    he = m.next_halfedge_handle(he);
-    lo.minimize(m.point(m.to_vertex_handle(he)));
-    hi.maximize(m.point(m.to_vertex_handle(he)));
-  }
-  for (int c = 0; c < 3; ++c) {
-    b.lo[c] = round_down(lo[c]);
-    b.hi[c] = round_up(hi[c]);
-  }
-  return b;
+  const Vec3& a = m.point(m.to_vertex_handle(he));
+  he = m.next_halfedge_handle(he);
+  const Vec3& b = m.point(m.to_vertex_handle(he));
+  he = m.next_halfedge_handle(he);
+  return boxed(f.idx(), a, b, m.point(m.to_vertex_handle(he)));
 }
 
 void FaceGrid::build(const Mesh& m, long max_cells, int threads) {
-  // boxes of the live faces (in parallel); the cell is about their mean extent
-  std::vector<int> live;
-  live.reserve(m.n_faces());
-  for (auto f : m.faces()) live.push_back(f.idx());
-  std::vector<BoxedFace> boxes(live.size());
+  // boxes of the live faces (in parallel, in face order); the cell is about their mean extent.
+  // The buffers are kept across builds: a first build on a large part fills 100 MB, and
+  // allocating and zeroing that again each time costs more than filling it.
+  const long n_slots = static_cast<long>(m.n_faces());
+  constexpr long kPart = 1 << 16;
+  const long n_parts = (n_slots + kPart - 1) / kPart;
+  std::vector<long> part_live(n_parts + 1, 0);
+  parallel_for(n_parts, threads, 1, [&](long p) {
+    long k = 0;
+    for (long f = p * kPart; f < std::min(n_slots, (p + 1) * kPart); ++f)
+      k += !m.status(Mesh::FaceHandle(static_cast<int>(f))).deleted();
+    part_live[p + 1] = k;
+  });
+  for (long p = 0; p < n_parts; ++p) part_live[p + 1] += part_live[p];
+  std::vector<int>& live = live_;
+  live.resize(part_live[n_parts]);
+  parallel_for(n_parts, threads, 1, [&](long p) {
+    long k = part_live[p];
+    for (long f = p * kPart; f < std::min(n_slots, (p + 1) * kPart); ++f)
+      if (!m.status(Mesh::FaceHandle(static_cast<int>(f))).deleted()) live[k++] = static_cast<int>(f);
+  });
+  std::vector<BoxedFace>& boxes = boxes_;
+  boxes.resize(live.size());
   parallel_for(static_cast<long>(live.size()), threads, 8192,
                [&](long i) { boxes[i] = boxed(m, Mesh::FaceHandle(live[i])); });
   faces_at_build_ = static_cast<long>(boxes.size());
@@ -327,7 +364,9 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads) {
     *b = n * p / parts;
     *e = n * (p + 1) / parts;
   };
-  std::vector<std::vector<int>> slot(parts, std::vector<int>(cells, 0));  // counts, then next slots
+  std::vector<std::vector<int>>& slot = slot_;  // counts, then next slots
+  slot.resize(parts);
+  for (auto& sl : slot) sl.assign(cells, 0);
   parallel_for(parts, threads, 1, [&](long p) {
     long b, e;
     part_range(static_cast<int>(p), &b, &e);
@@ -344,7 +383,10 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads) {
     }
   }
   start_[cells] = run;
-  items_.resize(run);
+  if (run > items_capacity_) {
+    items_.reset(new BoxedFace[run]);  // left uninitialised: every slot is filled below
+    items_capacity_ = run;
+  }
   parallel_for(parts, threads, 1, [&](long p) {
     long b, e;
     part_range(static_cast<int>(p), &b, &e);
@@ -370,8 +412,13 @@ double FaceGrid::cell_boundary(int axis, double x) const {
   return origin_[axis] + std::round((x - origin_[axis]) * inv_cell_) * cell_;
 }
 
-void FaceGrid::add(const Mesh& m, Mesh::FaceHandle f, int pool) {
-  const BoxedFace b = boxed(m, f);
+void FaceGrid::add(const Mesh& m, Mesh::FaceHandle f, int pool) { add(boxed(m, f), pool); }
+
+void FaceGrid::add(Mesh::FaceHandle f, const Vec3& a, const Vec3& b, const Vec3& c, int pool) {
+  add(boxed(f.idx(), a, b, c), pool);
+}
+
+void FaceGrid::add(const BoxedFace& b, int pool) {
   int c0[3], c1[3];
   cell_range(Vec3(b.lo[0], b.lo[1], b.lo[2]), Vec3(b.hi[0], b.hi[1], b.hi[2]), c0, c1);
   for (int z = c0[2]; z <= c1[2]; ++z)

@@ -83,6 +83,8 @@ class FaceGrid {
   // Makes f findable at its current position (after a collapse changed it, or a new face).
   // Callers adding side by side use different pools and cells (see cell_boundary).
   void add(const Mesh& m, Mesh::FaceHandle f, int pool = 0);
+  // The same for a face whose corners the caller has at hand (a, b, c in any order).
+  void add(Mesh::FaceHandle f, const Vec3& a, const Vec3& b, const Vec3& c, int pool);
   // Faces added since the last build (stale copies pile up; rebuild when there are many).
   long added_since_build() const;
   long faces_at_build() const { return faces_at_build_; }
@@ -100,6 +102,8 @@ class FaceGrid {
   void cell_range(const Vec3& lo, const Vec3& hi, int* c0, int* c1) const;
   long cell_index(int x, int y, int z) const { return (static_cast<long>(z) * dim_[1] + y) * dim_[0] + x; }
   static BoxedFace boxed(const Mesh& m, Mesh::FaceHandle f);
+  static BoxedFace boxed(int face, const Vec3& a, const Vec3& b, const Vec3& c);
+  void add(const BoxedFace& b, int pool);
   // overflow node references: pool in the top bits, index below
   static constexpr int kPoolShift = 29;
   const NodePool::Node& node(int ref) const { return pools_[ref >> kPoolShift][ref & ((1 << kPoolShift) - 1)]; }
@@ -108,7 +112,11 @@ class FaceGrid {
   int dim_[3] = {1, 1, 1};
   long faces_at_build_ = 0;
   std::vector<int> start_;                 // static CSR: faces per cell at build time
-  std::vector<BoxedFace> items_;
+  std::unique_ptr<BoxedFace[]> items_;    // the static faces, cell after cell
+  int items_capacity_ = 0;
+  std::vector<int> live_;                  // build's scratch: the live faces
+  std::vector<BoxedFace> boxes_;           // build's scratch: their boxes
+  std::vector<std::vector<int>> slot_;     // build's scratch: counts, then next slots, per part
   std::vector<int> head_;                  // overflow: first node per cell, -1 = none
   NodePool pools_[kPools];                 // overflow nodes, by the pool their adder used
 };
