@@ -32,6 +32,21 @@ int ring_halfedges(const Mesh& m, Mesh::VertexHandle v, Mesh::HalfedgeHandle* ou
   return n;
 }
 
+void prefetch_ring(const Mesh& m, const std::vector<int>& order, long t) {
+  const long count = static_cast<long>(order.size());
+  if (t + 8 < count) {
+    const Mesh::HalfedgeHandle h = m.halfedge_handle(Mesh::VertexHandle(order[t + 8]));
+    if (h.is_valid()) __builtin_prefetch(&m.halfedge(h));
+  }
+  if (t + 4 < count) {
+    const Mesh::HalfedgeHandle h = m.halfedge_handle(Mesh::VertexHandle(order[t + 4]));
+    if (h.is_valid()) {
+      __builtin_prefetch(&m.halfedge(m.opposite_halfedge_handle(m.prev_halfedge_handle(h))));
+      __builtin_prefetch(&m.point(m.to_vertex_handle(h)));
+    }
+  }
+}
+
 void survey_vertices(const Surface& s, const std::vector<int>& vertices, const std::vector<std::uint8_t>& stuck,
                      std::vector<std::uint8_t>* dirty, bool collapse_boundary, int threads, VertexSurvey* out) {
   const Mesh& m = s.mesh;
@@ -44,6 +59,7 @@ void survey_vertices(const Surface& s, const std::vector<int>& vertices, const s
   const int count = static_cast<int>(todo.size());
   parallel_for(count, threads, 4096, [&](long t) {
     const int i = todo[t];
+    prefetch_ring(m, todo, t);
     (*dirty)[i] = 0;
     out->allowed[i] = 0;
     const Mesh::VertexHandle v(i);

@@ -15,6 +15,11 @@ namespace feaprep {
 // and the last one, v -> u_{n-1}, has no face. Returns the valence, or -1 when it exceeds max.
 int ring_halfedges(const Mesh& m, Mesh::VertexHandle v, Mesh::HalfedgeHandle* out, int max);
 
+// A walk around every vertex of a list waits on the mesh's memory at every half-edge: called
+// at position t, this fetches the first half-edges and a point of the vertices 4 and 8 places
+// ahead, so that their walks find them in the cache (select on bracket_200k, 1 thread: -10%).
+void prefetch_ring(const Mesh& m, const std::vector<int>& order, long t);
+
 struct VertexSurvey {
   std::vector<double> curvature;      // per vertex idx (written for surveyed vertices only)
   std::vector<std::uint32_t> allowed; // per vertex idx: bit k = collapse into u_k allowed; 0 = locked

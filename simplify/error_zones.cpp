@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/counting_sort.h"
 #include "kernels/collapse_math.h"
 
 namespace feaprep {
@@ -20,19 +21,18 @@ void ErrorZones::init(const Surface& s, const std::vector<double>& radii) {
   }
 }
 
-void ErrorZones::index_by_face(long n_faces) {
+void ErrorZones::index_by_face(long n_faces, int threads) {
   compact = false;
-  start.assign(n_faces + 1, 0);
-  for (int f : face)
-    if (f >= 0) ++start[f + 1];
-  for (long f = 0; f < n_faces; ++f) start[f + 1] += start[f];
-  items.resize(start[n_faces]);
-  std::vector<int> fill(start.begin(), start.end() - 1);
-  for (int z = 0; z < static_cast<int>(face.size()); ++z)
-    if (face[z] >= 0) items[fill[face[z]]++] = z;
+  const long n_zones = static_cast<long>(face.size());
+  auto face_of = [&](long z, auto&& fn) {
+    if (face[z] >= 0) fn(face[z]);
+  };
+  const int parts = n_zones < 65536 ? 1 : std::clamp(threads, 1, 4);
+  counting_sort_in_parts(n_zones, n_faces, parts, threads, face_of, [&](long total) { items.resize(total); },
+                         [&](long at, long z) { items[at] = static_cast<int>(z); }, &start, &next_scratch);
 }
 
-void ErrorZones::index_faces(const std::vector<int>& faces, long n_faces) {
+void ErrorZones::index_faces(const std::vector<int>& faces, long n_faces, int threads) {
   compact = true;
   slot.resize(n_faces, -1);
   for (int f : indexed) slot[f] = -1;  // the last pass's set
@@ -40,14 +40,14 @@ void ErrorZones::index_faces(const std::vector<int>& faces, long n_faces) {
   for (int f : faces)
     if (slot[f] < 0) slot[f] = static_cast<int>(indexed.size()), indexed.push_back(f);
   const size_t n = indexed.size();
-  start.assign(n + 1, 0);
-  for (int f : face)
-    if (f >= 0 && slot[f] >= 0) ++start[slot[f] + 1];
-  for (size_t k = 0; k < n; ++k) start[k + 1] += start[k];
-  items.resize(start[n]);
-  std::vector<int> fill(start.begin(), start.end() - 1);
-  for (int z = 0; z < static_cast<int>(face.size()); ++z)
-    if (face[z] >= 0 && slot[face[z]] >= 0) items[fill[slot[face[z]]]++] = z;
+  // every late pass reads the whole zone table here: in parts side by side
+  const long n_zones = static_cast<long>(face.size());
+  auto slot_of = [&](long z, auto&& fn) {
+    if (face[z] >= 0 && slot[face[z]] >= 0) fn(slot[face[z]]);
+  };
+  counting_sort_in_parts(n_zones, static_cast<long>(n), n_zones < 65536 ? 1 : std::clamp(threads, 1, 4), threads,
+                         slot_of, [&](long total) { items.resize(total); },
+                         [&](long at, long z) { items[at] = static_cast<int>(z); }, &start, &next_scratch);
 }
 
 double max_zone_use(const Mesh& m, const ErrorZones& zones) {

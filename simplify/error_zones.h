@@ -29,11 +29,12 @@ struct ErrorZones {
   // 1.7 million faces) index only the faces they need, through compact slots: s = slot[f],
   // -1 for a face outside the set.
   std::vector<int> slot, start, items, indexed;
+  std::vector<std::vector<int>> next_scratch;  // the indexes' counting sort
   bool compact = false;
 
   void init(const Surface& s, const std::vector<double>& radii);
-  void index_by_face(long n_faces);                                  // every face
-  void index_faces(const std::vector<int>& faces, long n_faces);     // these faces only
+  void index_by_face(long n_faces, int threads);                     // every face
+  void index_faces(const std::vector<int>& faces, long n_faces, int threads);  // these faces only
   int zones_on(int f, const int** first) const {
     const int s = !compact ? (f + 1 < static_cast<int>(start.size()) ? f : -1)
                            : (f < static_cast<int>(slot.size()) ? slot[f] : -1);

@@ -250,9 +250,9 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
     ring_faces.reserve(8 * chosen.size());
     for (int v : chosen)
       for (auto f : m.vf_range(Mesh::VertexHandle(v))) ring_faces.push_back(f.idx());
-    st->zones.index_faces(ring_faces, static_cast<long>(m.n_faces()));
+    st->zones.index_faces(ring_faces, static_cast<long>(m.n_faces()), st->threads);
   } else {
-    st->zones.index_by_face(static_cast<long>(m.n_faces()));
+    st->zones.index_by_face(static_cast<long>(m.n_faces()), st->threads);
   }
   PassCandidates pc;
   gather_candidates(s, st->zones, chosen, survey.allowed, st->threads, &st->ring_scratch, &pc);

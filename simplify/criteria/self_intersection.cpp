@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <limits>
 
+#include "common/counting_sort.h"
 #include "common/parallel_for.h"
 #include "kernels/collapse_math.h"
 
@@ -345,54 +346,26 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads) {
   inv_cell_ = 1.0 / cell;
   for (int c = 0; c < 3; ++c) dim_[c] = std::max(1, static_cast<int>(ext[c] / cell) + 1);
   const long cells = static_cast<long>(dim_[0]) * dim_[1] * dim_[2];
-  start_.assign(cells + 1, 0);
   head_.assign(cells, -1);
   for (auto& pool : pools_) pool.clear();
-  // A counting sort of (cell, face) pairs, in parts of consecutive faces side by side: each
-  // part counts its pairs per cell, a cell's slots go to the parts in order, and each part fills
-  // its own. The order within a cell is the faces' order, whatever the number of parts.
-  auto each_cell = [&](const BoxedFace& b, auto&& fn) {
+  // the static part: faces by cell, every cell their boxes overlap, in face order
+  auto cells_of = [&](long i, auto&& fn) {
+    const BoxedFace& b = boxes[i];
     int c0[3], c1[3];
     cell_range(Vec3(b.lo[0], b.lo[1], b.lo[2]), Vec3(b.hi[0], b.hi[1], b.hi[2]), c0, c1);
     for (int z = c0[2]; z <= c1[2]; ++z)
       for (int y = c0[1]; y <= c1[1]; ++y)
         for (int x = c0[0]; x <= c1[0]; ++x) fn(cell_index(x, y, z));
   };
-  const long n = static_cast<long>(boxes.size());
-  const int parts = n < 65536 ? 1 : std::clamp(threads, 1, 4);
-  auto part_range = [&](int p, long* b, long* e) {
-    *b = n * p / parts;
-    *e = n * (p + 1) / parts;
-  };
-  std::vector<std::vector<int>>& slot = slot_;  // counts, then next slots
-  slot.resize(parts);
-  for (auto& sl : slot) sl.assign(cells, 0);
-  parallel_for(parts, threads, 1, [&](long p) {
-    long b, e;
-    part_range(static_cast<int>(p), &b, &e);
-    std::vector<int>& count = slot[p];
-    for (long i = b; i < e; ++i) each_cell(boxes[i], [&](long c) { ++count[c]; });
-  });
-  int run = 0;
-  for (long c = 0; c < cells; ++c) {
-    start_[c] = run;
-    for (int p = 0; p < parts; ++p) {
-      const int k = slot[p][c];
-      slot[p][c] = run;
-      run += k;
+  auto size_items = [&](long total) {
+    if (total > items_capacity_) {
+      items_.reset(new BoxedFace[total]);  // left uninitialised: every slot is filled
+      items_capacity_ = total;
     }
-  }
-  start_[cells] = run;
-  if (run > items_capacity_) {
-    items_.reset(new BoxedFace[run]);  // left uninitialised: every slot is filled below
-    items_capacity_ = run;
-  }
-  parallel_for(parts, threads, 1, [&](long p) {
-    long b, e;
-    part_range(static_cast<int>(p), &b, &e);
-    std::vector<int>& next = slot[p];
-    for (long i = b; i < e; ++i) each_cell(boxes[i], [&](long c) { items_[next[c]++] = boxes[i]; });
-  });
+  };
+  const long n = static_cast<long>(boxes.size());
+  counting_sort_in_parts(n, cells, n < 65536 ? 1 : std::clamp(threads, 1, 4), threads, cells_of, size_items,
+                         [&](long at, long i) { items_[at] = boxes[i]; }, &start_, &slot_);
 }
 
 void FaceGrid::cell_range(const Vec3& lo, const Vec3& hi, int* c0, int* c1) const {

@@ -113,7 +113,7 @@ class FaceGrid {
   long faces_at_build_ = 0;
   std::vector<int> start_;                 // static CSR: faces per cell at build time
   std::unique_ptr<BoxedFace[]> items_;    // the static faces, cell after cell
-  int items_capacity_ = 0;
+  long items_capacity_ = 0;
   std::vector<int> live_;                  // build's scratch: the live faces
   std::vector<BoxedFace> boxes_;           // build's scratch: their boxes
   std::vector<std::vector<int>> slot_;     // build's scratch: counts, then next slots, per part

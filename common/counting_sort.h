@@ -1,0 +1,55 @@
+// counting_sort.h: a stable counting sort of items by small integer keys, in parts side by
+// side. Used for the per-pass indexes (zones by face, faces by grid cell), which are rebuilt
+// often over millions of items.
+//
+// Item i in [0, n) has the keys that keys_of(i, fn) passes to fn (none, one or several, each in
+// [0, n_keys)). The result is CSR: the items of key k are written at positions
+// start[k] .. start[k+1]-1 by place(position, i), in increasing i, after size_output(total)
+// was called once with their number. The items are cut into
+// `parts` runs of consecutive items; each part counts its keys, the places of a key go to the
+// parts in order, and each part fills its own: the result is the same for any number of parts.
+// next: scratch the caller may keep across calls (parts arrays of n_keys counters).
+#pragma once
+
+#include <vector>
+
+#include "common/parallel_for.h"
+
+namespace feaprep {
+
+template <class KeysOf, class SizeOutput, class Place>
+void counting_sort_in_parts(long n, long n_keys, int parts, int threads, KeysOf&& keys_of, SizeOutput&& size_output,
+                            Place&& place, std::vector<int>* start, std::vector<std::vector<int>>* next) {
+  auto range = [&](long p, long* b, long* e) {
+    *b = n * p / parts;
+    *e = n * (p + 1) / parts;
+  };
+  next->resize(parts);
+  for (auto& count : *next) count.assign(n_keys, 0);
+  parallel_for(parts, threads, 1, [&](long p) {
+    long b, e;
+    range(p, &b, &e);
+    std::vector<int>& count = (*next)[p];
+    for (long i = b; i < e; ++i) keys_of(i, [&](long k) { ++count[k]; });
+  });
+  start->assign(n_keys + 1, 0);
+  int run = 0;
+  for (long k = 0; k < n_keys; ++k) {
+    (*start)[k] = run;
+    for (int p = 0; p < parts; ++p) {
+      const int c = (*next)[p][k];
+      (*next)[p][k] = run;
+      run += c;
+    }
+  }
+  (*start)[n_keys] = run;
+  size_output(run);
+  parallel_for(parts, threads, 1, [&](long p) {
+    long b, e;
+    range(p, &b, &e);
+    std::vector<int>& at = (*next)[p];
+    for (long i = b; i < e; ++i) keys_of(i, [&](long k) { place(static_cast<long>(at[k]++), i); });
+  });
+}
+
+}  // namespace feaprep

@@ -1,0 +1,65 @@
+// counting_sort_test.cpp: the counting sort in parts gives the stable order, whatever the
+// number of parts and threads.
+#include "common/counting_sort.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+#include <utility>
+
+namespace feaprep {
+namespace {
+
+// Items with 0, 1 or 2 keys each (as faces spanning grid cells, or zones without a face).
+struct Sorted {
+  std::vector<int> start, items;
+};
+Sorted sort_in_parts(const std::vector<std::vector<int>>& keys, long n_keys, int parts, int threads) {
+  Sorted s;
+  std::vector<std::vector<int>> scratch;
+  counting_sort_in_parts(
+      static_cast<long>(keys.size()), n_keys, parts, threads,
+      [&](long i, auto&& fn) {
+        for (int k : keys[i]) fn(k);
+      },
+      [&](long total) { s.items.assign(total, -1); }, [&](long at, long i) { s.items[at] = static_cast<int>(i); },
+      &s.start, &scratch);
+  return s;
+}
+
+TEST(CountingSort, StableAndTheSameForAnyNumberOfParts) {
+  std::mt19937 rng(7);
+  const long n_keys = 97;
+  std::vector<std::vector<int>> keys(5000);
+  for (auto& k : keys) {
+    const int m = static_cast<int>(rng() % 3);
+    for (int t = 0; t < m; ++t) k.push_back(static_cast<int>(rng() % n_keys));
+  }
+  // the reference: (key, item) pairs in order
+  std::vector<std::pair<int, int>> pairs;
+  for (size_t i = 0; i < keys.size(); ++i)
+    for (int k : keys[i]) pairs.emplace_back(k, static_cast<int>(i));
+  std::stable_sort(pairs.begin(), pairs.end(), [](auto& a, auto& b) { return a.first < b.first; });
+
+  for (int parts : {1, 2, 3, 4})
+    for (int threads : {1, 2}) {
+      const Sorted s = sort_in_parts(keys, n_keys, parts, threads);
+      ASSERT_EQ(s.start.size(), static_cast<size_t>(n_keys + 1));
+      ASSERT_EQ(s.items.size(), pairs.size()) << parts << " parts";
+      for (size_t t = 0; t < pairs.size(); ++t) ASSERT_EQ(s.items[t], pairs[t].second) << parts << " parts";
+      for (long k = 0; k < n_keys; ++k)
+        for (int at = s.start[k]; at < s.start[k + 1]; ++at) ASSERT_EQ(pairs[at].first, k);
+    }
+}
+
+TEST(CountingSort, NoItemsOrNoKeys) {
+  const Sorted none = sort_in_parts({}, 4, 2, 2);
+  EXPECT_EQ(none.start, std::vector<int>(5, 0));
+  EXPECT_TRUE(none.items.empty());
+  const Sorted keyless = sort_in_parts({{}, {}, {}}, 3, 2, 2);
+  EXPECT_EQ(keyless.start, std::vector<int>(4, 0));
+}
+
+}  // namespace
+}  // namespace feaprep
