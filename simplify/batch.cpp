@@ -31,7 +31,7 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vec
   parallel_for(count, threads, chunk, [&](long i) {
     Candidate& c = out->list[i];
     Mesh::HalfedgeHandle* h = &rings[i * FEAPREP_MAX_VALENCE];
-    prefetch_ring(m, chosen, i);
+    prefetch_ring(m, chosen, i, count);
     c.v = Mesh::VertexHandle(chosen[i]);
     c.n = ring_halfedges(m, c.v, h, FEAPREP_MAX_VALENCE);
     c.open = m.is_boundary(h[c.n - 1]);

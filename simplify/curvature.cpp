@@ -32,8 +32,8 @@ int ring_halfedges(const Mesh& m, Mesh::VertexHandle v, Mesh::HalfedgeHandle* ou
   return n;
 }
 
-void prefetch_ring(const Mesh& m, const std::vector<int>& order, long t) {
-  const long count = static_cast<long>(order.size());
+void prefetch_ring(const Mesh& m, const std::vector<int>& order, long t, long end) {
+  const long count = std::min(end, static_cast<long>(order.size()));
   if (t + 8 < count) {
     const Mesh::HalfedgeHandle h = m.halfedge_handle(Mesh::VertexHandle(order[t + 8]));
     if (h.is_valid()) __builtin_prefetch(&m.halfedge(h));
@@ -59,7 +59,7 @@ void survey_vertices(const Surface& s, const std::vector<int>& vertices, const s
   const int count = static_cast<int>(todo.size());
   parallel_for(count, threads, 4096, [&](long t) {
     const int i = todo[t];
-    prefetch_ring(m, todo, t);
+    prefetch_ring(m, todo, t, count);
     (*dirty)[i] = 0;
     out->allowed[i] = 0;
     const Mesh::VertexHandle v(i);

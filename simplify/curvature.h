@@ -18,7 +18,8 @@ int ring_halfedges(const Mesh& m, Mesh::VertexHandle v, Mesh::HalfedgeHandle* ou
 // A walk around every vertex of a list waits on the mesh's memory at every half-edge: called
 // at position t, this fetches the first half-edges and a point of the vertices 4 and 8 places
 // ahead, so that their walks find them in the cache (select on bracket_200k, 1 thread: -10%).
-void prefetch_ring(const Mesh& m, const std::vector<int>& order, long t);
+// It reads order[t+4] and order[t+8] only below end (another thread may own the rest).
+void prefetch_ring(const Mesh& m, const std::vector<int>& order, long t, long end);
 
 struct VertexSurvey {
   std::vector<double> curvature;      // per vertex idx (written for surveyed vertices only)
