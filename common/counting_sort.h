@@ -11,11 +11,16 @@
 // next: scratch the caller may keep across calls (parts arrays of n_keys counters).
 #pragma once
 
+#include <algorithm>
 #include <vector>
 
 #include "common/parallel_for.h"
 
 namespace feaprep {
+
+// Parts for n items on `threads` threads: one below 65,536 items (splitting costs more than it
+// saves there), else one per thread, at most four.
+inline int counting_sort_parts(long n, int threads) { return n < 65536 ? 1 : std::clamp(threads, 1, 4); }
 
 template <class KeysOf, class SizeOutput, class Place>
 void counting_sort_in_parts(long n, long n_keys, int parts, int threads, KeysOf&& keys_of, SizeOutput&& size_output,

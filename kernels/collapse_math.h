@@ -225,10 +225,7 @@ FP_FN real fp_point_triangle_dist2(real3 p, real3 a, real3 b, real3 c) {
   return fp_point_tri_dist2(p, &t);
 }
 
-/* Does the ball (p, r) meet triangle t? The same answer as fp_point_tri_dist2(p, t) <= r^2,
- * reached faster for the two common cases: the ball far from the triangle's plane (no), and
- * the center above the triangle's interior (yes, once the plane is within r). Only the rest
- * needs the edge distances. */
+/* Squared distance from p to segment ab. */
 FP_FN real fp_segment_point_dist2(real3 p, real3 a, real3 b) {
   real3 ab = v_sub(b, a), ap = v_sub(p, a);
   real t = v_dot(ap, ab);
@@ -237,6 +234,10 @@ FP_FN real fp_segment_point_dist2(real3 p, real3 a, real3 b) {
   if (t >= l) return v_len2(v_sub(p, b));
   return v_len2(ap) - t * t / l;
 }
+/* Does the ball (p, r) meet triangle t? The same answer as fp_point_tri_dist2(p, t) <= r^2,
+ * reached faster for the two common cases: the ball far from the triangle's plane (no), and
+ * the center above the triangle's interior (yes, once the plane is within r). Only the rest
+ * needs the edge distances. */
 FP_FN int fp_ball_meets_tri(real3 p, real r, const fp_tri* t) {
   real h = v_dot(v_sub(p, t->a), t->n);
   real r2 = r * r;

@@ -27,8 +27,7 @@ void ErrorZones::index_by_face(long n_faces, int threads) {
   auto face_of = [&](long z, auto&& fn) {
     if (face[z] >= 0) fn(face[z]);
   };
-  const int parts = n_zones < 65536 ? 1 : std::clamp(threads, 1, 4);
-  counting_sort_in_parts(n_zones, n_faces, parts, threads, face_of, [&](long total) { items.resize(total); },
+  counting_sort_in_parts(n_zones, n_faces, counting_sort_parts(n_zones, threads), threads, face_of, [&](long total) { items.resize(total); },
                          [&](long at, long z) { items[at] = static_cast<int>(z); }, &start, &next_scratch);
 }
 
@@ -45,7 +44,7 @@ void ErrorZones::index_faces(const std::vector<int>& faces, long n_faces, int th
   auto slot_of = [&](long z, auto&& fn) {
     if (face[z] >= 0 && slot[face[z]] >= 0) fn(slot[face[z]]);
   };
-  counting_sort_in_parts(n_zones, static_cast<long>(n), n_zones < 65536 ? 1 : std::clamp(threads, 1, 4), threads,
+  counting_sort_in_parts(n_zones, static_cast<long>(n), counting_sort_parts(n_zones, threads), threads,
                          slot_of, [&](long total) { items.resize(total); },
                          [&](long at, long z) { items[at] = static_cast<int>(z); }, &start, &next_scratch);
 }

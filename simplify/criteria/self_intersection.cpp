@@ -301,24 +301,16 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads) {
   // boxes of the live faces (in parallel, in face order); the cell is about their mean extent.
   // The buffers are kept across builds: a first build on a large part fills 100 MB, and
   // allocating and zeroing that again each time costs more than filling it.
+  // the live faces in index order: a stable sort of the live slots under one key
   const long n_slots = static_cast<long>(m.n_faces());
-  constexpr long kPart = 1 << 16;
-  const long n_parts = (n_slots + kPart - 1) / kPart;
-  std::vector<long> part_live(n_parts + 1, 0);
-  parallel_for(n_parts, threads, 1, [&](long p) {
-    long k = 0;
-    for (long f = p * kPart; f < std::min(n_slots, (p + 1) * kPart); ++f)
-      k += !m.status(Mesh::FaceHandle(static_cast<int>(f))).deleted();
-    part_live[p + 1] = k;
-  });
-  for (long p = 0; p < n_parts; ++p) part_live[p + 1] += part_live[p];
   std::vector<int>& live = live_;
-  live.resize(part_live[n_parts]);
-  parallel_for(n_parts, threads, 1, [&](long p) {
-    long k = part_live[p];
-    for (long f = p * kPart; f < std::min(n_slots, (p + 1) * kPart); ++f)
-      if (!m.status(Mesh::FaceHandle(static_cast<int>(f))).deleted()) live[k++] = static_cast<int>(f);
-  });
+  counting_sort_in_parts(
+      n_slots, 1, counting_sort_parts(n_slots, threads), threads,
+      [&](long f, auto&& fn) {
+        if (!m.status(Mesh::FaceHandle(static_cast<int>(f))).deleted()) fn(0);
+      },
+      [&](long total) { live.resize(total); }, [&](long at, long f) { live[at] = static_cast<int>(f); }, &live_start_,
+      &slot_);
   std::vector<BoxedFace>& boxes = boxes_;
   boxes.resize(live.size());
   parallel_for(static_cast<long>(live.size()), threads, 8192,
@@ -364,7 +356,7 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads) {
     }
   };
   const long n = static_cast<long>(boxes.size());
-  counting_sort_in_parts(n, cells, n < 65536 ? 1 : std::clamp(threads, 1, 4), threads, cells_of, size_items,
+  counting_sort_in_parts(n, cells, counting_sort_parts(n, threads), threads, cells_of, size_items,
                          [&](long at, long i) { items_[at] = boxes[i]; }, &start_, &slot_);
 }
 

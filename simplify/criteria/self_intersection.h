@@ -114,7 +114,7 @@ class FaceGrid {
   std::vector<int> start_;                 // static CSR: faces per cell at build time
   std::unique_ptr<BoxedFace[]> items_;    // the static faces, cell after cell
   long items_capacity_ = 0;
-  std::vector<int> live_;                  // build's scratch: the live faces
+  std::vector<int> live_, live_start_;     // build's scratch: the live faces
   std::vector<BoxedFace> boxes_;           // build's scratch: their boxes
   std::vector<std::vector<int>> slot_;     // build's scratch: counts, then next slots, per part
   std::vector<int> head_;                  // overflow: first node per cell, -1 = none
