@@ -1,6 +1,7 @@
 // backend.h: where the per-candidate kernels run. The CPU reference backend runs the
-// functions of collapse_math.h over the rows with OpenMP; the OpenCL backend (a later issue)
-// runs the same functions as OpenCL C. Every backend must give the same results.
+// functions of collapse_math.h over the rows with threads; the OpenCL backend
+// (opencl_backend.cpp) runs the same functions as OpenCL C (candidates.cl). Every backend
+// must give the same results, bit for bit.
 #pragma once
 
 #include <memory>
@@ -17,12 +18,45 @@ class Backend {
   // Evaluates every candidate of every row: edge choice, flip and volume, zone tests.
   virtual void evaluate(const std::vector<CandidateRow>& rows, const ZoneTable& zones,
                         const EvalOptions& options, std::vector<RowResult>* results) = 0;
+  // Called once per simplification before the first evaluate, with the zone table the run
+  // will use throughout (a device backend uploads it once instead of once per pass).
+  virtual void start_run(const ZoneTable& zones) { (void)zones; }
+  // "cpu" or "opencl"; the latter also after a fallback in the middle of a run (see notice).
   virtual std::string name() const = 0;
+  // The device the kernels run on ("" for the CPU backend).
+  virtual std::string device() const { return ""; }
+  // Set when the backend had to fall back to the CPU during a run: one line, why.
+  virtual std::string notice() const { return ""; }
   virtual int threads_used() const = 0;
 };
 
 // threads: 0 = all hardware threads.
 std::unique_ptr<Backend> make_cpu_backend(int threads);
+
+// Which backend a command asks for (--backend, --device).
+struct BackendRequest {
+  std::string kind = "cpu";  // cpu | opencl | auto (OpenCL when a device is there)
+  int threads = 0;           // CPU threads, 0 = all
+  int device = -1;           // OpenCL device as numbered by list_opencl_devices; -1: the first
+                             // GPU with double precision, else the first device
+};
+
+// The backend asked for. When OpenCL is asked for (or auto) but there is no platform, no
+// device, the program does not build or the device lacks double precision, this returns the
+// CPU backend and *notice says why in one line; otherwise *notice is left empty.
+std::unique_ptr<Backend> make_backend(const BackendRequest& request, std::string* notice);
+
+// One OpenCL device, for `feaprep devices`.
+struct OpenClDevice {
+  int index = 0;  // the number --device takes
+  std::string platform, name, version, type;
+  bool fp64 = false;
+  int compute_units = 0;
+  unsigned long long global_memory = 0;  // bytes
+};
+// Every device of every platform, in the order --device numbers them. When there are none,
+// *why says what is missing (no ICD loader entry, no platform, ...).
+std::vector<OpenClDevice> list_opencl_devices(std::string* why);
 
 // The full evaluation of one candidate, shared by the backends' host-side fallbacks and by
 // the tests: n = valence, ring = 3n doubles, zone_id / zone_hint as in CandidateRow;

@@ -50,9 +50,11 @@ struct RowResult {
   std::vector<int> zone_face;
 };
 
-// All error zones, by id (original vertex): 4 doubles each, center x, y, z and radius.
+// All error zones, by id (original vertex): 4 doubles each, center x, y, z and radius. The
+// table does not change during a simplification (Backend::start_run).
 struct ZoneTable {
   const double* sphere = nullptr;
+  long count = 0;  // zones
 };
 
 // Thresholds of the per-candidate tests.

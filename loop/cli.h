@@ -24,5 +24,6 @@ std::function<int()> add_simplify_command(CLI::App& app);
 std::function<int()> add_mesh_command(CLI::App& app);
 std::function<int()> add_solve_command(CLI::App& app);
 std::function<int()> add_run_command(CLI::App& app);
+std::function<int()> add_devices_command(CLI::App& app);
 
 }  // namespace feaprep

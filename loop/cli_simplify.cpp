@@ -46,6 +46,7 @@ namespace {
 struct SimplifyArgs {
   std::string in, out, zone = "1.3%", radii_file, volume_tol = "0.1%", volume_ref = "enclosed";
   std::string backend = "cpu";
+  int device = -1;
   std::vector<std::string> regions;
   double flip_angle = 80;
   bool collapse_boundary = false, no_general = false, json = false, quiet = false, verbose = false;
@@ -59,6 +60,7 @@ nlohmann::json to_json(const SimplifySummary& s, const ValidationReport& v, cons
       {"input", in},
       {"output", out},
       {"backend", s.backend},
+      {"device", s.device},
       {"threads", s.threads_used},
       {"closed", v.closed()},
       {"boundary_edges", v.boundary_edges},
@@ -92,8 +94,6 @@ int run(const SimplifyArgs& a) {
   if (!to_vtp && !is_mesh_format(a.out))
     throw Error("simplify", a.out, "", -1, "unsupported output format '" + out_ext + "' (use .obj, .off, .stl, .ply or .vtp)");
   check_output_folder("simplify", a.out);
-  if (a.backend != "cpu")
-    throw Error("simplify", "", "", -1, "backend '" + a.backend + "' is not available (only cpu so far)");
 
   SimplifyOptions o;
   o.zone = parse_amount("--zone", a.zone, &o.zone_relative);
@@ -125,8 +125,15 @@ int run(const SimplifyArgs& a) {
                       std::to_string(rep.vertices) + " vertices");
   }
   const std::vector<double> radii = resolve_radii(o, rep.vertices, rep.bbox_diagonal);
-  auto backend = kernels::make_cpu_backend(o.threads);
+  kernels::BackendRequest request;
+  request.kind = a.backend;
+  request.threads = o.threads;
+  request.device = a.device;
+  std::string notice;
+  auto backend = kernels::make_backend(request, &notice);
+  if (!notice.empty()) std::cerr << "feaprep: " << notice << "\n";
   const SimplifySummary sum = simplify(&s, radii, o, backend.get());
+  if (!sum.backend_notice.empty()) std::cerr << "feaprep: " << sum.backend_notice << "\n";
 
   if (to_vtp) write_surface_vtp(s, radii, a.out);
   else write_mesh(s, a.out);
@@ -186,7 +193,14 @@ std::function<int()> add_simplify_command(CLI::App& app) {
                 "tag faces: NAME=plane:px,py,pz,nx,ny,nz[,tol] | box:x0,y0,z0,x1,y1,z1 |\n"
                 "cylinder:px,py,pz,ax,ay,az,r[,tol] | sphere:cx,cy,cz,r[,tol] | cone:nx,ny,nz,deg\n"
                 "(repeatable; first match wins; region boundaries are kept)");
-  c->add_option("--backend", a->backend, "where the per-candidate kernels run: cpu")->capture_default_str();
+  c->add_option("--backend", a->backend,
+                "where the per-candidate kernels run: cpu, opencl, or auto (OpenCL when a device is there);\n"
+                "without a usable OpenCL device, opencl and auto fall back to cpu with a one-line notice")
+      ->check(CLI::IsMember({"cpu", "opencl", "auto"}))
+      ->capture_default_str();
+  c->add_option("--device", a->device,
+                "OpenCL device number from `feaprep devices` (-1: the first GPU with fp64, else the first)")
+      ->capture_default_str();
   c->add_option("--threads", a->threads, "CPU threads (0: all)")->capture_default_str();
   c->add_flag("--json", a->json, "print the summary as one JSON object on stdout");
   c->add_flag("--quiet", a->quiet, "print nothing on success");

@@ -14,7 +14,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "feaprep: turns detailed triangulated parts into analysis-ready FE models.\n"
       "Commands: simplify (remove details under error zones), mesh (TetGen), solve (a study\n"
-      "file: mesh and linear-elastic analysis), run (the adaptive loop).",
+      "file: mesh and linear-elastic analysis), run (the adaptive loop), devices (OpenCL devices).",
       "feaprep"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "feaprep 0.1.0");
@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   auto run_mesh = feaprep::add_mesh_command(app);
   auto run_solve = feaprep::add_solve_command(app);
   auto run_run = feaprep::add_run_command(app);
+  auto run_devices = feaprep::add_devices_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -33,6 +34,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("mesh")) return run_mesh();
     if (app.got_subcommand("solve")) return run_solve();
     if (app.got_subcommand("run")) return run_run();
+    if (app.got_subcommand("devices")) return run_devices();
   } catch (const CLI::Error& e) {
     // an option value that does not parse (e.g. --zone abc): the command line is wrong
     std::cerr << "feaprep: " << e.what() << "\n";

@@ -266,8 +266,7 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
   // 3. kernels
   t0 = Clock::now();
   std::vector<kernels::RowResult> results;
-  kernels::ZoneTable table;
-  table.sphere = st->zones.sphere.data();
+  const kernels::ZoneTable& table = st->table;
   backend->evaluate(pc.rows, table, st->eval, &results);
   res.t_kernels = seconds_since(t0);
 

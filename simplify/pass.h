@@ -30,6 +30,7 @@ struct PassResult {
 struct PassState {
   Surface* s = nullptr;
   ErrorZones zones;
+  kernels::ZoneTable table;  // zones.sphere for the backend, set once per run
   // The grid of faces for the intersection tests; built on demand (see query_grid), so that a
   // pass whose candidates are all flat never builds it, and one that starts with the flat ones
   // (curvature order) builds it after they are applied.

@@ -122,6 +122,9 @@ SimplifySummary simplify(Surface* s, const std::vector<double>& radii, const Sim
   st.s = s;
   st.threads = resolve_threads(options.threads);
   st.zones.init(*s, radii);
+  st.table.sphere = st.zones.sphere.data();
+  st.table.count = static_cast<long>(st.zones.sphere.size() / 4);
+  backend->start_run(st.table);
   st.live_faces = sum.faces_in;
   for (auto v : m.vertices()) st.live.push_back(v.idx());
   st.live_vertices = sum.vertices_in;
@@ -184,6 +187,9 @@ SimplifySummary simplify(Surface* s, const std::vector<double>& radii, const Sim
     }
   }
 
+  sum.backend = backend->name();
+  sum.device = backend->device();
+  sum.backend_notice = backend->notice();
   sum.max_zone_use = max_zone_use(m, st.zones);
   m.garbage_collection();
   sum.faces_out = static_cast<long>(m.n_faces());
@@ -204,7 +210,8 @@ std::string SimplifySummary::brief() const {
 
 std::string SimplifySummary::full() const {
   std::ostringstream o;
-  o << "simplify (backend " << backend << ", " << threads_used << " threads)\n"
+  o << "simplify (backend " << backend << (device.empty() ? "" : " on " + device) << ", " << threads_used
+    << " threads)\n"
     << "  faces     " << faces_in << " -> " << faces_out << "\n"
     << "  vertices  " << vertices_in << " -> " << vertices_out << "\n"
     << "  passes    " << passes << " (" << to_string(termination) << ")\n"

@@ -68,6 +68,8 @@ struct PassRecord {
 
 struct SimplifySummary {
   std::string backend = "cpu";
+  std::string device;          // the OpenCL device ("" on the CPU)
+  std::string backend_notice;  // why the backend fell back to the CPU during the run, if it did
   int threads_requested = 0, threads_used = -1;
   int passes = 0;
   long faces_in = -1, faces_out = -1, vertices_in = -1, vertices_out = -1;
