@@ -39,11 +39,13 @@ struct BackendRequest {
   int threads = 0;           // CPU threads, 0 = all
   int device = -1;           // OpenCL device as numbered by list_opencl_devices; -1: the first
                              // GPU with double precision, else the first device
+  std::string precision = "auto";  // OpenCL kernels in double, float, or auto: double where the
+                                   // device has cl_khr_fp64, float otherwise
 };
 
 // The backend asked for. When OpenCL is asked for (or auto) but there is no platform, no
-// device, the program does not build or the device lacks double precision, this returns the
-// CPU backend and *notice says why in one line; otherwise *notice is left empty.
+// device, the program does not build, or double is asked of a device without it, this returns
+// the CPU backend and *notice says why in one line; otherwise *notice is left empty.
 std::unique_ptr<Backend> make_backend(const BackendRequest& request, std::string* notice);
 
 // One OpenCL device, for `feaprep devices`.
@@ -71,6 +73,17 @@ CandidateResult evaluate_candidate(int n, bool open, std::uint32_t allowed, cons
 // re-triangulation.
 bool edge_flip_ok(int n, bool open, const double* v, const double* ring, int dest_slot,
                   const EvalOptions& options, double* dvol);
+
+// What a float device concluded for one candidate (device), confirmed in double: the volume
+// variations recomputed, edges that fail the flip test in double dropped, and the chosen
+// edge's zone faces checked (each zone within its radius of its new face). When the chosen
+// edge does not hold up, the candidate is evaluated again in full, in double. zone_face holds
+// the device's zone faces on entry and the confirmed ones on return. So a float build may
+// choose differently from the CPU backend, but never accepts what double would refuse.
+CandidateResult confirm_in_double(int n, bool open, std::uint32_t allowed, const double* v, const double* ring,
+                                  int n_zones, const int* zone_id, const std::int8_t* zone_hint,
+                                  const ZoneTable& zones, const EvalOptions& options,
+                                  const CandidateResult& device, int* zone_face);
 
 // Zone slots for a given destination slot (used when the CPU falls back to a lower-ranked
 // edge). Returns false when some zone would be lost.

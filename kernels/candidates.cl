@@ -8,16 +8,18 @@
  * has valence cand_n[i], its position at pos[3 i], its ring at ring[cand_ring[i]] (3 n
  * values) and its zones zone_id[cand_zone[i] .. cand_zone[i + 1]).
  *
- * One pass runs
- *   edges                   one work-item per candidate: master values, the 4 sharpest
- *                           edges, volume variation and flip test, ranked by |dV| (5.4);
- *   zones, conclude         per round r = 0..3, for the candidates still undecided: the zone
- *                           tests of ranked edge r (5.5), one work-item per chunk of at most
- *                           a fixed number of zones of one candidate (a late candidate with
- *                           thousands of zones is spread over many work-items, so they stay
- *                           balanced); then one work-item per candidate concludes: the edge
- *                           keeps every zone (chosen) or the candidate goes on to round r+1.
- * The rounds stop where the CPU backend stops: at the first edge that keeps every zone.
+ * A candidate with few zones (at most `chunk`: nearly all of an early pass) is one
+ * work-item of `whole`, which does all of it. A candidate with more (late passes: a few
+ * candidates with thousands of zones each) is split across work-items as in paper 5.5:
+ *   edges                  one work-item per candidate: master values, the 4 sharpest edges,
+ *                          volume variation and flip test, ranked by |dV| (5.4, 4.3);
+ *   zones, conclude        for rounds r = 0..3: the zone tests of ranked edge r, one work-item
+ *                          per chunk of `chunk` zones; then one work-item per candidate
+ *                          concludes: the edge keeps every zone (chosen), or the candidate
+ *                          goes on to round r + 1.
+ * Either way a candidate stops where the CPU backend stops: at the first ranked edge that
+ * keeps every zone. All launches of a pass are queued at once; work-items of candidates that
+ * are done return at once.
  */
 
 #define ZONES_UNTESTED 2 /* kernels::kZonesUntested */
@@ -34,22 +36,14 @@ FP_FN void load_ring(int n, __global const real_in* src, real3* ring) {
   for (int k = 0; k < n; ++k) ring[k] = v_make(src[3 * k], src[3 * k + 1], src[3 * k + 2]);
 }
 
-/* Paper 5.4 (master values, edge ordering) and 4.3 (volume variation, flip test). Writes the
- * ranked edges of every candidate and lists those with at least one edge for round 0. */
-__kernel void edges(int n_cand, __global const int* cand_n, __global const uchar* cand_open,
-                    __global const uint* cand_allowed, __global const int* cand_ring,
-                    __global const real_in* pos, __global const real_in* ring_all, real_in cos_max,
-                    real_in min_area_ratio, __global int* n_edges, __global int* slot_out,
-                    __global real_in* dvol_out, __global uchar* zones_ok, __global int* chosen,
-                    __global int* fail, __global int* list, __global int* list_count) {
-  int i = get_global_id(0);
-  if (i >= n_cand) return;
-  int n = cand_n[i], open = cand_open[i];
-  real3 ring[FEAPREP_MAX_VALENCE];
-  real master[FEAPREP_MAX_VALENCE];
-  load_ring(n, ring_all + cand_ring[i], ring);
+/* Master values, edge choice, volume variation and flip test of candidate i (paper 5.4, 4.3):
+ * writes its ranked edges and resets its verdict. Returns the number of ranked edges. */
+FP_FN int rank_candidate(int i, int n, int open, const real3* ring, __global const uint* cand_allowed,
+                         __global const real_in* pos, real cos_max, real min_area_ratio,
+                         __global int* n_edges, __global int* slot_out, __global real_in* dvol_out,
+                         __global uchar* zones_ok, __global int* chosen) {
   real3 v = v_make(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
-
+  real master[FEAPREP_MAX_VALENCE];
   fp_master_values(n, open, v, ring, master);
   int slots[FEAPREP_EDGES_TRIED];
   int count = fp_pick_edges(n, master, cand_allowed[i], slots);
@@ -68,24 +62,94 @@ __kernel void edges(int n_cand, __global const int* cand_n, __global const uchar
   }
   n_edges[i] = ranked;
   chosen[i] = -1;
-  fail[i] = 0;
-  if (ranked > 0) list[atomic_inc(list_count)] = i;
+  return ranked;
 }
 
-/* Paper 5.5, the zone tests of ranked edge `round` for one chunk of one candidate's zones:
- * for each zone the box test (intersect2D) and then the exact sphere-triangle test
- * (intersect3D), both in fp_zone_face_tris. The box test is not a launch of its own: that
- * would write a box mask per zone and face to global memory only to read it back. A lost zone
- * marks the candidate failed for this round. */
-__kernel void zones(int n_items, int round, __global const int* item_cand, __global const int* item_zone,
-                    int chunk, __global const int* cand_n, __global const uchar* cand_open,
-                    __global const int* cand_ring, __global const int* cand_zone,
-                    __global const real_in* ring_all, __global const int* slot,
+/* Zone tests of zones z0 .. z1-1 against the new triangles of the collapse into u_j (paper
+ * 5.5: per zone the box test, intersect2D, then the exact sphere-triangle test, intersect3D,
+ * both in fp_zone_face_tris). Writes each zone's new face; returns 0 at the first zone lost. */
+FP_FN int test_zones(int n, int open, const fp_tri* tri, int j, int z0, int z1, __global const int* zone_id,
+                     __global const char* zone_hint, __global const real_in* sphere, __global int* zone_face) {
+  for (int z = z0; z < z1; ++z) {
+    /* a candidate's zones lie all over a table far larger than the caches: fetch ahead (as
+     * the CPU backend does) */
+#ifdef FEAPREP_BUILTIN_PREFETCH
+    if (z + 8 < z1) __builtin_prefetch(sphere + 4 * (size_t)zone_id[z + 8]);
+#else
+    if (z + 8 < z1) prefetch(sphere + 4 * (size_t)zone_id[z + 8], 4);
+#endif
+    __global const real_in* s = sphere + 4 * (size_t)zone_id[z];
+    int k = fp_zone_face_tris(n, open, tri, j, v_make(s[0], s[1], s[2]), s[3], zone_hint[z]);
+    zone_face[z] = k;
+    if (k < 0) return 0;
+  }
+  return 1;
+}
+
+/* A candidate with at most `chunk` zones, whole: the CPU backend's evaluate_candidate. */
+__kernel void whole(int n_cand, int chunk, __global const int* cand_n, __global const uchar* cand_open,
+                    __global const uint* cand_allowed, __global const int* cand_ring,
+                    __global const int* cand_zone, __global const real_in* pos,
+                    __global const real_in* ring_all, real_in cos_max, real_in min_area_ratio,
                     __global const int* zone_id, __global const char* zone_hint,
-                    __global const real_in* sphere, __global int* zone_face, __global int* fail) {
+                    __global const real_in* sphere, __global int* n_edges, __global int* slot,
+                    __global real_in* dvol, __global uchar* zones_ok, __global int* chosen,
+                    __global int* zone_face) {
+  int i = get_global_id(0);
+  if (i >= n_cand) return;
+  int z0 = cand_zone[i], z1 = cand_zone[i + 1];
+  if (z1 - z0 > chunk) return; /* split: edges, zones, conclude */
+  int n = cand_n[i], open = cand_open[i];
+  real3 ring[FEAPREP_MAX_VALENCE];
+  load_ring(n, ring_all + cand_ring[i], ring);
+  int ranked = rank_candidate(i, n, open, ring, cand_allowed, pos, cos_max, min_area_ratio, n_edges, slot, dvol,
+                              zones_ok, chosen);
+  fp_tri tri[FEAPREP_MAX_VALENCE];
+  for (int m = 0; m < ranked; ++m) {
+    int j = slot[FEAPREP_EDGES_TRIED * i + m];
+    fp_new_tris(n, open, ring, j, tri);
+    if (test_zones(n, open, tri, j, z0, z1, zone_id, zone_hint, sphere, zone_face)) {
+      zones_ok[FEAPREP_EDGES_TRIED * i + m] = 1;
+      chosen[i] = m;
+      for (int e = m + 1; e < ranked; ++e) zones_ok[FEAPREP_EDGES_TRIED * i + e] = ZONES_UNTESTED;
+      return;
+    }
+  }
+}
+
+/* A split candidate (split[t]), step 1: its ranked edges; it starts undecided (fail = 0). */
+__kernel void edges(int n_split, __global const int* split, __global const int* cand_n,
+                    __global const uchar* cand_open, __global const uint* cand_allowed,
+                    __global const int* cand_ring, __global const real_in* pos,
+                    __global const real_in* ring_all, real_in cos_max, real_in min_area_ratio,
+                    __global int* n_edges, __global int* slot, __global real_in* dvol,
+                    __global uchar* zones_ok, __global int* chosen, __global int* fail) {
+  int t = get_global_id(0);
+  if (t >= n_split) return;
+  int i = split[t];
+  int n = cand_n[i], open = cand_open[i];
+  real3 ring[FEAPREP_MAX_VALENCE];
+  load_ring(n, ring_all + cand_ring[i], ring);
+  rank_candidate(i, n, open, ring, cand_allowed, pos, cos_max, min_area_ratio, n_edges, slot, dvol, zones_ok,
+                 chosen);
+  fail[i] = 0;
+}
+
+/* Step 2, round `round`: one chunk of a split candidate's zones against ranked edge `round`,
+ * unless the candidate is decided or has no such edge. A lost zone marks it failed. */
+__kernel void zones(int n_items, int round, int chunk, __global const int* item_cand,
+                    __global const int* item_zone, __global const int* cand_n,
+                    __global const uchar* cand_open, __global const int* cand_ring,
+                    __global const int* cand_zone, __global const real_in* ring_all,
+                    __global const int* n_edges, __global const int* chosen, __global const int* slot,
+                    __global const int* zone_id, __global const char* zone_hint,
+                    __global const real_in* sphere, __global int* zone_face, volatile __global int* fail) {
   int it = get_global_id(0);
   if (it >= n_items) return;
   int i = item_cand[it];
+  /* decided, no such edge, or another chunk has lost a zone already (a stale read only
+   * costs the work) */
+  if (chosen[i] >= 0 || round >= n_edges[i] || fail[i]) return;
   int n = cand_n[i], open = cand_open[i];
   real3 ring[FEAPREP_MAX_VALENCE];
   load_ring(n, ring_all + cand_ring[i], ring);
@@ -93,25 +157,18 @@ __kernel void zones(int n_items, int round, __global const int* item_cand, __glo
   fp_tri tri[FEAPREP_MAX_VALENCE];
   fp_new_tris(n, open, ring, j, tri);
   int z0 = item_zone[it], z1 = min(z0 + chunk, cand_zone[i + 1]);
-  for (int z = z0; z < z1; ++z) {
-    __global const real_in* s = sphere + 4 * (size_t)zone_id[z];
-    int k = fp_zone_face_tris(n, open, tri, j, v_make(s[0], s[1], s[2]), s[3], zone_hint[z]);
-    zone_face[z] = k;
-    if (k < 0) {
-      fail[i] = 1; /* every writer writes the same value */
-      return;
-    }
-  }
+  if (!test_zones(n, open, tri, j, z0, z1, zone_id, zone_hint, sphere, zone_face))
+    fail[i] = 1; /* every writer writes the same value */
 }
 
-/* concludeKernel (paper 5.5): a listed candidate whose zones all hit a new face chooses edge
- * `round`; the others go on to the next round if they have another ranked edge. */
-__kernel void conclude(int n_list, int round, __global const int* list, __global const int* n_edges,
-                       __global uchar* zones_ok, __global int* chosen, __global int* fail,
-                       __global int* next_list, __global int* next_count) {
+/* Step 3, round `round` (concludeKernel, paper 5.5): a split candidate whose zones all hit a
+ * new face chooses edge `round`; otherwise it goes on to the next round (fail reset). */
+__kernel void conclude(int n_split, int round, __global const int* split, __global const int* n_edges,
+                       __global uchar* zones_ok, __global int* chosen, __global int* fail) {
   int t = get_global_id(0);
-  if (t >= n_list) return;
-  int i = list[t];
+  if (t >= n_split) return;
+  int i = split[t];
+  if (chosen[i] >= 0 || round >= n_edges[i]) return;
   if (!fail[i]) {
     zones_ok[FEAPREP_EDGES_TRIED * i + round] = 1;
     chosen[i] = round;
@@ -120,5 +177,4 @@ __kernel void conclude(int n_list, int round, __global const int* list, __global
   }
   zones_ok[FEAPREP_EDGES_TRIED * i + round] = 0;
   fail[i] = 0;
-  if (round + 1 < n_edges[i]) next_list[atomic_inc(next_count)] = i;
 }

@@ -76,6 +76,50 @@ CandidateResult evaluate_candidate(int n, bool open_ring, std::uint32_t allowed,
   return r;
 }
 
+CandidateResult confirm_in_double(int n, bool open_ring, std::uint32_t allowed, const double* vp, const double* ring_in,
+                                  int n_zones, const int* zone_id, const std::int8_t* zone_hint,
+                                  const ZoneTable& zones, const EvalOptions& options,
+                                  const CandidateResult& device, int* zone_face) {
+  real3 ring[FEAPREP_MAX_VALENCE];
+  load_ring(n, ring_in, ring);
+  const int open = open_ring ? 1 : 0;
+  const real3 v = v_make(vp[0], vp[1], vp[2]);
+  // the ranked edges, in the device's order, that pass the flip test in double
+  CandidateResult r;
+  bool chosen_holds = false;
+  for (int m = 0; m < device.n_edges && m < FEAPREP_EDGES_TRIED; ++m) {
+    const int j = device.slot[m];
+    if (j < 0 || j >= n || !((allowed >> j) & 1u)) continue;
+    if (!fp_edge_flip_ok(n, open, v, ring, j, options.cos_max_flip, options.min_area_ratio)) continue;
+    const int e = r.n_edges++;
+    r.slot[e] = j;
+    r.dvol[e] = fp_edge_volume(n, open, v, ring, j);
+    r.zones_ok[e] = device.zones_ok[m];
+    if (m == device.chosen) {
+      r.chosen = e;
+      chosen_holds = true;
+    }
+  }
+  // the chosen edge: every zone within its radius of the new face the device gave it
+  if (chosen_holds) {
+    fp_tri tri[FEAPREP_MAX_VALENCE];
+    const int j = r.slot[r.chosen], nf = fp_ring_faces(n, open);
+    fp_new_tris(n, open, ring, j, tri);
+    for (int z = 0; z < n_zones && chosen_holds; ++z) {
+      const int k = zone_face[z];
+      const double* s = zones.sphere + 4 * static_cast<size_t>(zone_id[z]);
+      chosen_holds = k >= 0 && k < nf && fp_face_survives(n, open, j, k) &&
+                     fp_point_tri_dist2(v_make(s[0], s[1], s[2]), &tri[k]) <= s[3] * s[3];
+    }
+  }
+  if (device.chosen >= 0 && !chosen_holds)  // float was wrong here: decide in double
+    return evaluate_candidate(n, open_ring, allowed, vp, ring_in, n_zones, zone_id, zone_hint, zones, options,
+                              zone_face);
+  if (r.chosen < 0)
+    for (int z = 0; z < n_zones; ++z) zone_face[z] = -1;
+  return r;
+}
+
 bool edge_flip_ok(int n, bool open_ring, const double* vp, const double* ring_in, int dest_slot,
                   const EvalOptions& options, double* dvol) {
   real3 ring[FEAPREP_MAX_VALENCE];

@@ -15,6 +15,8 @@ std::unique_ptr<Backend> make_backend(const BackendRequest& req, std::string* no
   notice->clear();
   if (req.kind != "cpu" && req.kind != "opencl" && req.kind != "auto")
     throw std::invalid_argument("backend '" + req.kind + "': expected cpu, opencl or auto");
+  if (req.precision != "auto" && req.precision != "double" && req.precision != "float")
+    throw std::invalid_argument("precision '" + req.precision + "': expected auto, double or float");
   if (req.kind != "cpu") *notice = "OpenCL backend not available (this feaprep was built without OpenCL); using the CPU backend";
   return make_cpu_backend(req.threads);
 }

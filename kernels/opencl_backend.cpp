@@ -17,8 +17,10 @@
 #include <memory>
 #include <mutex>
 #include <stdexcept>
+#include <type_traits>
 #include <utility>
 
+#include "common/parallel_for.h"
 #include "kernels/backend.h"
 
 namespace feaprep::kernels {
@@ -27,15 +29,18 @@ extern const char* const kOpenClSource;  // opencl_source.cpp (generated)
 
 namespace {
 
-// Zones per work-item of the zone kernel: a first pass's candidates carry a handful each and
-// take one work-item; a late candidate's thousands are spread over many.
-constexpr int kZoneChunk = 32;
-constexpr int kZero = 0;
+// Zones a candidate may carry and still be one work-item of the whole kernel (nearly every
+// candidate of an early pass carries a handful). A late candidate with thousands is split into
+// chunks of zones (OpenClBackend::chunk_): long enough that making its new triangles once per
+// chunk (up to 32 of them) is small beside the zone tests, short enough to fill the device.
+constexpr int kWholeZones = 32;
 // Work-group size. A zone work-item holds up to 32 new triangles in private memory (13 KB in
 // double); PoCL runs a work-group's items on one thread's stack, and a runtime-chosen size of
 // several hundred overflows it.
 constexpr int kGroup = 16;
-cl::NDRange global_for(int n) { return cl::NDRange((static_cast<size_t>(n) + kGroup - 1) / kGroup * kGroup); }  // a source for clearing counters (must outlive non-blocking writes)
+// Candidates per part of the host's copies, which run side by side.
+constexpr int kPartCandidates = 8192;
+cl::NDRange global_for(int n) { return cl::NDRange((static_cast<size_t>(n) + kGroup - 1) / kGroup * kGroup); }
 
 std::string cl_error_text(const cl::Error& e) { return std::string(e.what()) + " (error " + std::to_string(e.err()) + ")"; }
 
@@ -105,19 +110,60 @@ struct Buffer {
     const size_t need = std::max<size_t>(1, count) * sizeof(T);
     if (need <= bytes) return;
     bytes = need + need / 2;
-    buf = cl::Buffer(ctx, CL_MEM_READ_WRITE, bytes);
+    // host-allocatable: on a CPU device (PoCL) mapping it is free, on a GPU it is staged
+    buf = cl::Buffer(ctx, CL_MEM_READ_WRITE | CL_MEM_ALLOC_HOST_PTR, bytes);
   }
+};
+
+// Maps buffers for the host to fill or read, and unmaps them all at once.
+class Mapper {
+ public:
+  Mapper(cl::CommandQueue& q, const cl::Context& ctx, cl_map_flags flags) : q_(q), ctx_(ctx), flags_(flags) {}
+  ~Mapper() {
+    try {
+      unmap_all();
+    } catch (const cl::Error&) {
+    }
+  }
+  // Fits b to count Ts and maps them (count 0 maps one, never used).
+  template <class T>
+  T* map(Buffer& b, size_t count) {
+    b.fit<T>(ctx_, count);
+    void* p = q_.enqueueMapBuffer(b.buf, CL_TRUE, flags_, 0, std::max<size_t>(1, count) * sizeof(T));
+    mapped_.emplace_back(b.buf, p);
+    return static_cast<T*>(p);
+  }
+  void* last() const { return mapped_.back().second; }
+  void unmap_all() {
+    for (auto& [buf, p] : mapped_) q_.enqueueUnmapMemObject(buf, p);
+    mapped_.clear();
+  }
+
+ private:
+  cl::CommandQueue& q_;
+  const cl::Context& ctx_;
+  cl_map_flags flags_;
+  std::vector<std::pair<cl::Buffer, void*>> mapped_;
 };
 
 class OpenClBackend final : public Backend {
  public:
-  OpenClBackend(const cl::Device& device, int threads, const std::string& extra_options)
-      : device_(device), cpu_(make_cpu_backend(threads)) {
+  OpenClBackend(const cl::Device& device, int threads, bool fp64, const std::string& extra_options)
+      : device_(device), cpu_(make_cpu_backend(threads)), fp64_(fp64) {
     name_ = trim(device.getInfo<CL_DEVICE_NAME>());
-    const std::string options = "-cl-std=CL1.2" + (extra_options.empty() ? "" : " " + extra_options);
+    threads_ = cpu_->threads_used();
+    chunk_ = (device.getInfo<CL_DEVICE_TYPE>() & CL_DEVICE_TYPE_GPU) ? 64 : 256;
+    std::string options = "-cl-std=CL1.2";
+    // PoCL's clang takes __builtin_prefetch (its OpenCL prefetch() does nothing); the zone
+    // kernels fetch the zone table ahead with it, as the CPU backend does
+    const std::string platform = cl::Platform(device.getInfo<CL_DEVICE_PLATFORM>()).getInfo<CL_PLATFORM_NAME>();
+    if (platform.find("Portable Computing Language") != std::string::npos) options += " -DFEAPREP_BUILTIN_PREFETCH";
+    if (!fp64_) options += " -DFEAPREP_FLOAT";
+    if (!extra_options.empty()) options += " " + extra_options;
     Built b = build_program(device, options);
     ctx_ = b.context;
     queue_ = cl::CommandQueue(ctx_, device);
+    whole_ = cl::Kernel(b.program, "whole");
     edges_ = cl::Kernel(b.program, "edges");
     zones_ = cl::Kernel(b.program, "zones");
     conclude_ = cl::Kernel(b.program, "conclude");
@@ -126,9 +172,16 @@ class OpenClBackend final : public Backend {
   void start_run(const ZoneTable& zones) override {
     if (fallen_back()) return;
     try {
-      sphere_.fit<double>(ctx_, 4 * static_cast<size_t>(zones.count));
-      if (zones.count > 0)
-        queue_.enqueueWriteBuffer(sphere_.buf, CL_TRUE, 0, 4 * sizeof(double) * zones.count, zones.sphere);
+      const size_t count = 4 * static_cast<size_t>(zones.count);
+      if (fp64_) {
+        sphere_.fit<double>(ctx_, count);
+        if (count > 0) queue_.enqueueWriteBuffer(sphere_.buf, CL_TRUE, 0, sizeof(double) * count, zones.sphere);
+      } else {
+        // centers rounded to float, radii too: the host confirms every verdict in double
+        std::vector<float> table(zones.sphere, zones.sphere + count);
+        sphere_.fit<float>(ctx_, count);
+        if (count > 0) queue_.enqueueWriteBuffer(sphere_.buf, CL_TRUE, 0, sizeof(float) * count, table.data());
+      }
     } catch (const cl::Error& e) {
       fall_back("uploading the zone table: " + cl_error_text(e));
     }
@@ -138,7 +191,8 @@ class OpenClBackend final : public Backend {
                 std::vector<RowResult>* results) override {
     if (!fallen_back()) {
       try {
-        run(rows, options, results);
+        if (fp64_) run<double>(rows, zones, options, results);
+        else run<float>(rows, zones, options, results);
         return;
       } catch (const cl::Error& e) {
         fall_back(cl_error_text(e));
@@ -148,7 +202,7 @@ class OpenClBackend final : public Backend {
   }
 
   std::string name() const override { return "opencl"; }
-  std::string device() const override { return name_; }
+  std::string device() const override { return name_ + (fp64_ ? "" : " (float)"); }
   std::string notice() const override { return notice_; }
   int threads_used() const override { return cpu_->threads_used(); }
 
@@ -158,193 +212,185 @@ class OpenClBackend final : public Backend {
     notice_ = "OpenCL failed on " + name_ + " (" + why + "); the CPU backend takes over";
   }
 
-  // The pass on the device: flatten, edges, rounds of zones + conclude, read back.
-  void run(const std::vector<CandidateRow>& rows, const EvalOptions& options, std::vector<RowResult>* results) {
-    // 1. the rows, flat: candidate i of row r is row_base[r] + c
+  // The pass on the device: lay the rows out flat, queue every launch, read back once.
+  // T: the device's real (double, or float for the float build).
+  template <class T>
+  void run(const std::vector<CandidateRow>& rows, const ZoneTable& zones, const EvalOptions& options,
+           std::vector<RowResult>* results) {
+    // 1. the rows, flat, written straight into the (mapped) device buffers: candidate c of
+    // row r is i = row_base[r] + c. Candidates with more zones than the whole kernel takes are
+    // split: chunks of their zones are the work-items of the zone kernel. The copy runs in
+    // parts of rows side by side (a first pass moves some 60 MB).
+    struct Part {
+      int row, c0, c1;       // candidates c0 .. c1-1 of the row
+      size_t split, items;   // where its split candidates and their items start
+    };
+    std::vector<Part> parts;
     std::vector<int> row_base(rows.size() + 1, 0);
-    for (size_t r = 0; r < rows.size(); ++r) row_base[r + 1] = row_base[r] + rows[r].size();
+    std::vector<size_t> ring_base(rows.size() + 1, 0), zone_base(rows.size() + 1, 0);
+    size_t n_split = 0, n_items = 0;
+    for (size_t r = 0; r < rows.size(); ++r) {
+      const CandidateRow& row = rows[r];
+      row_base[r + 1] = row_base[r] + row.size();
+      ring_base[r + 1] = ring_base[r] + row.ring.size();
+      zone_base[r + 1] = zone_base[r] + row.zone_id.size();
+      for (int c0 = 0; c0 < row.size(); c0 += kPartCandidates) {
+        Part part{static_cast<int>(r), c0, std::min(row.size(), c0 + kPartCandidates), n_split, n_items};
+        for (int c = part.c0; c < part.c1; ++c)
+          if (row.zone_count(c) > kWholeZones) {
+            ++n_split;
+            n_items += (row.zone_count(c) + chunk_ - 1) / chunk_;
+          }
+        parts.push_back(part);
+      }
+    }
     const int n = row_base.back();
+    const size_t ring_total = ring_base.back(), zone_total = zone_base.back();
     results->resize(rows.size());
     if (n == 0) {
       for (size_t r = 0; r < rows.size(); ++r) (*results)[r] = RowResult{};
       return;
     }
-    cand_n_.resize(n);
-    cand_open_.resize(n);
-    cand_allowed_.resize(n);
-    cand_ring_.resize(n);
-    cand_zone_.resize(n + 1);
-    size_t ring_total = 0, zone_total = 0;
-    for (size_t r = 0; r < rows.size(); ++r) {
-      ring_total += rows[r].ring.size();
-      zone_total += rows[r].zone_id.size();
-    }
-    pos_.resize(3 * static_cast<size_t>(n));
-    ring_.resize(ring_total);
-    zone_id_.resize(zone_total);
-    zone_hint_.resize(zone_total);
-    size_t ring_at = 0, zone_at = 0;
-    for (size_t r = 0; r < rows.size(); ++r) {
-      const CandidateRow& row = rows[r];
-      const int b = row_base[r], k = row.size(), v = row.valence;
-      for (int c = 0; c < k; ++c) {
-        cand_n_[b + c] = v;
-        cand_ring_[b + c] = static_cast<int>(ring_at + 3 * static_cast<size_t>(v) * c);
-        cand_zone_[b + c] = static_cast<int>(zone_at) + row.zone_begin[c];
+    Mapper in(queue_, ctx_, CL_MAP_WRITE_INVALIDATE_REGION);
+    int* cand_n = in.map<int>(b_cand_n_, n);
+    cl_uchar* cand_open = in.map<cl_uchar>(b_cand_open_, n);
+    cl_uint* cand_allowed = in.map<cl_uint>(b_cand_allowed_, n);
+    int* cand_ring = in.map<int>(b_cand_ring_, n);
+    int* cand_zone = in.map<int>(b_cand_zone_, n + 1);
+    T* pos = in.map<T>(b_pos_, 3 * static_cast<size_t>(n));
+    T* ring = in.map<T>(b_ring_, ring_total);
+    int* zone_id = in.map<int>(b_zone_id_, zone_total);
+    cl_char* zone_hint = in.map<cl_char>(b_zone_hint_, zone_total);
+    int* split = in.map<int>(b_split_, n_split);
+    int* item_cand = in.map<int>(b_item_cand_, n_items);
+    int* item_zone = in.map<int>(b_item_zone_, n_items);
+    parallel_for(static_cast<long>(parts.size()), threads_, 1, [&](long p) {
+      const Part& part = parts[p];
+      const CandidateRow& row = rows[part.row];
+      const int b = row_base[part.row], v = row.valence;
+      size_t s_at = part.split, it_at = part.items;
+      for (int c = part.c0; c < part.c1; ++c) {
+        const int i = b + c, z0 = static_cast<int>(zone_base[part.row]) + row.zone_begin[c];
+        cand_n[i] = v;
+        cand_ring[i] = static_cast<int>(ring_base[part.row] + 3 * static_cast<size_t>(v) * c);
+        cand_zone[i] = z0;
+        if (row.zone_count(c) > kWholeZones) {
+          split[s_at++] = i;
+          for (int z = z0; z < z0 + row.zone_count(c); z += chunk_) {
+            item_cand[it_at] = i;
+            item_zone[it_at++] = z;
+          }
+        }
       }
-      std::copy(row.open.begin(), row.open.end(), cand_open_.begin() + b);
-      std::copy(row.allowed.begin(), row.allowed.end(), cand_allowed_.begin() + b);
-      std::copy(row.position.begin(), row.position.end(), pos_.begin() + 3 * static_cast<size_t>(b));
-      std::copy(row.ring.begin(), row.ring.end(), ring_.begin() + ring_at);
-      std::copy(row.zone_id.begin(), row.zone_id.end(), zone_id_.begin() + zone_at);
-      std::copy(row.zone_hint.begin(), row.zone_hint.end(), zone_hint_.begin() + zone_at);
-      ring_at += row.ring.size();
-      zone_at += row.zone_id.size();
-    }
-    cand_zone_[n] = static_cast<int>(zone_total);
-
-    // 2. upload (the host vectors are members: they outlive the non-blocking writes)
-    upload(b_cand_n_, cand_n_);
-    upload(b_cand_open_, cand_open_);
-    upload(b_cand_allowed_, cand_allowed_);
-    upload(b_cand_ring_, cand_ring_);
-    upload(b_cand_zone_, cand_zone_);
-    upload(b_pos_, pos_);
-    upload(b_ring_, ring_);
-    upload(b_zone_id_, zone_id_);
-    upload(b_zone_hint_, zone_hint_);
+      const size_t c0 = part.c0, c1 = part.c1, r3 = 3 * static_cast<size_t>(v);
+      std::copy(&row.open[c0], &row.open[0] + c1, cand_open + b + c0);
+      std::copy(&row.allowed[c0], &row.allowed[0] + c1, cand_allowed + b + c0);
+      std::copy(&row.position[3 * c0], &row.position[0] + 3 * c1, pos + 3 * (b + c0));
+      std::copy(&row.ring[r3 * c0], &row.ring[0] + r3 * c1, ring + ring_base[part.row] + r3 * c0);
+      const size_t z0 = row.zone_begin[c0], z1 = row.zone_begin[c1];
+      std::copy(&row.zone_id[0] + z0, &row.zone_id[0] + z1, zone_id + zone_base[part.row] + z0);
+      std::copy(&row.zone_hint[0] + z0, &row.zone_hint[0] + z1, zone_hint + zone_base[part.row] + z0);
+    });
+    cand_zone[n] = static_cast<int>(zone_total);
+    in.unmap_all();
     b_n_edges_.fit<int>(ctx_, n);
     b_slot_.fit<int>(ctx_, FEAPREP_EDGES_TRIED * static_cast<size_t>(n));
-    b_dvol_.fit<double>(ctx_, FEAPREP_EDGES_TRIED * static_cast<size_t>(n));
+    b_dvol_.fit<T>(ctx_, FEAPREP_EDGES_TRIED * static_cast<size_t>(n));
     b_zones_ok_.fit<cl_uchar>(ctx_, FEAPREP_EDGES_TRIED * static_cast<size_t>(n));
     b_chosen_.fit<int>(ctx_, n);
     b_fail_.fit<int>(ctx_, n);
-    b_list_[0].fit<int>(ctx_, n);
-    b_list_[1].fit<int>(ctx_, n);
-    b_count_[0].fit<int>(ctx_, 1);
-    b_count_[1].fit<int>(ctx_, 1);
     b_zone_face_.fit<int>(ctx_, zone_total);
-    queue_.enqueueWriteBuffer(b_count_[0].buf, CL_FALSE, 0, sizeof(int), &kZero);
 
-    // 3. edges: one work-item per candidate
-    int a = 0;
-    edges_.setArg(a++, n);
-    for (Buffer* x : {&b_cand_n_, &b_cand_open_, &b_cand_allowed_, &b_cand_ring_, &b_pos_, &b_ring_})
-      edges_.setArg(a++, x->buf);
-    edges_.setArg(a++, options.cos_max_flip);
-    edges_.setArg(a++, options.min_area_ratio);
-    for (Buffer* x : {&b_n_edges_, &b_slot_, &b_dvol_, &b_zones_ok_, &b_chosen_, &b_fail_, &b_list_[0]})
-      edges_.setArg(a++, x->buf);
-    edges_.setArg(a++, b_count_[0].buf);
-    queue_.enqueueNDRangeKernel(edges_, cl::NullRange, global_for(n), cl::NDRange(kGroup));
-
-    // 4. rounds: the zone tests of ranked edge `round` for the listed candidates, then conclude
-    int listed = 0;
-    queue_.enqueueReadBuffer(b_count_[0].buf, CL_TRUE, 0, sizeof(int), &listed);
-    // the rounds alternate between two lists (and their counts): conclude writes the next
-    for (int round = 0; round < FEAPREP_EDGES_TRIED && listed > 0; ++round) {
-      const int cur = round & 1, nxt = cur ^ 1;
-      list_.resize(listed);
-      queue_.enqueueReadBuffer(b_list_[cur].buf, CL_TRUE, 0, sizeof(int) * listed, list_.data());
-      // the list comes in the device's order; sorted, the work-items of a chunked candidate sit
-      // together and the results cannot depend on that order anyway (each candidate alone)
-      std::sort(list_.begin(), list_.end());
-      item_cand_.clear();
-      item_zone_.clear();
-      for (int i : list_)
-        for (int z = cand_zone_[i]; z < cand_zone_[i + 1]; z += kZoneChunk) {
-          item_cand_.push_back(i);
-          item_zone_.push_back(z);
-        }
-      upload(b_item_cand_, item_cand_);
-      upload(b_item_zone_, item_zone_);
-      upload(b_list_[cur], list_);  // sorted
-      const int n_items = static_cast<int>(item_cand_.size());
-      a = 0;
-      zones_.setArg(a++, n_items);
-      zones_.setArg(a++, round);
-      zones_.setArg(a++, b_item_cand_.buf);
-      zones_.setArg(a++, b_item_zone_.buf);
-      zones_.setArg(a++, kZoneChunk);
-      for (Buffer* x : {&b_cand_n_, &b_cand_open_, &b_cand_ring_, &b_cand_zone_, &b_ring_, &b_slot_, &b_zone_id_,
-                        &b_zone_hint_, &sphere_, &b_zone_face_, &b_fail_})
-        zones_.setArg(a++, x->buf);
-      queue_.enqueueNDRangeKernel(zones_, cl::NullRange, global_for(n_items), cl::NDRange(kGroup));
-      queue_.enqueueWriteBuffer(b_count_[nxt].buf, CL_FALSE, 0, sizeof(int), &kZero);
-      a = 0;
-      conclude_.setArg(a++, listed);
-      conclude_.setArg(a++, round);
-      for (Buffer* x : {&b_list_[cur], &b_n_edges_, &b_zones_ok_, &b_chosen_, &b_fail_, &b_list_[nxt], &b_count_[nxt]})
-        conclude_.setArg(a++, x->buf);
-      queue_.enqueueNDRangeKernel(conclude_, cl::NullRange, global_for(listed), cl::NDRange(kGroup));
-      queue_.enqueueReadBuffer(b_count_[nxt].buf, CL_TRUE, 0, sizeof(int), &listed);
-    }
-
-    // 5. read back and scatter into the rows' results (the CPU backend's layout)
-    n_edges_.resize(n);
-    slot_.resize(FEAPREP_EDGES_TRIED * static_cast<size_t>(n));
-    dvol_.resize(slot_.size());
-    zones_ok_.resize(slot_.size());
-    chosen_.resize(n);
-    zone_face_.resize(zone_total);
-    queue_.enqueueReadBuffer(b_n_edges_.buf, CL_FALSE, 0, sizeof(int) * n, n_edges_.data());
-    queue_.enqueueReadBuffer(b_slot_.buf, CL_FALSE, 0, sizeof(int) * slot_.size(), slot_.data());
-    queue_.enqueueReadBuffer(b_dvol_.buf, CL_FALSE, 0, sizeof(double) * dvol_.size(), dvol_.data());
-    queue_.enqueueReadBuffer(b_zones_ok_.buf, CL_FALSE, 0, zones_ok_.size(), zones_ok_.data());
-    queue_.enqueueReadBuffer(b_chosen_.buf, CL_FALSE, 0, sizeof(int) * n, chosen_.data());
-    queue_.enqueueReadBuffer(b_zone_face_.buf, CL_FALSE, 0, sizeof(int) * zone_total, zone_face_.data());
-    queue_.finish();
-    for (size_t r = 0; r < rows.size(); ++r) {
-      const CandidateRow& row = rows[r];
-      RowResult& out = (*results)[r];
-      const int b = row_base[r], k = row.size();
-      const size_t z_base = static_cast<size_t>(cand_zone_[b]);
-      out.candidate.assign(k, CandidateResult{});
-      out.zone_face.assign(zone_face_.begin() + z_base, zone_face_.begin() + z_base + row.zone_id.size());
-      for (int c = 0; c < k; ++c) {
-        const int i = b + c;
-        CandidateResult& res = out.candidate[c];
-        res.n_edges = n_edges_[i];
-        for (int m = 0; m < FEAPREP_EDGES_TRIED; ++m) {
-          res.slot[m] = slot_[FEAPREP_EDGES_TRIED * i + m];
-          res.dvol[m] = dvol_[FEAPREP_EDGES_TRIED * i + m];
-          res.zones_ok[m] = zones_ok_[FEAPREP_EDGES_TRIED * i + m];
-        }
-        res.chosen = chosen_[i];
-        // as the CPU backend: no edge chosen, no zone faces
-        if (res.chosen < 0)
-          std::fill(out.zone_face.begin() + row.zone_begin[c], out.zone_face.begin() + row.zone_begin[c + 1], -1);
+    // 3. the launches: whole candidates; the split ones in steps
+    set_args(whole_, n, kWholeZones, b_cand_n_, b_cand_open_, b_cand_allowed_, b_cand_ring_, b_cand_zone_, b_pos_,
+             b_ring_, static_cast<T>(options.cos_max_flip), static_cast<T>(options.min_area_ratio), b_zone_id_, b_zone_hint_, sphere_, b_n_edges_,
+             b_slot_, b_dvol_, b_zones_ok_, b_chosen_, b_zone_face_);
+    launch(whole_, n);
+    if (n_split > 0) {
+      set_args(edges_, static_cast<int>(n_split), b_split_, b_cand_n_, b_cand_open_, b_cand_allowed_, b_cand_ring_,
+               b_pos_, b_ring_, static_cast<T>(options.cos_max_flip), static_cast<T>(options.min_area_ratio), b_n_edges_, b_slot_, b_dvol_, b_zones_ok_, b_chosen_,
+               b_fail_);
+      launch(edges_, n_split);
+      for (int round = 0; round < FEAPREP_EDGES_TRIED; ++round) {
+        set_args(zones_, static_cast<int>(n_items), round, chunk_, b_item_cand_, b_item_zone_, b_cand_n_, b_cand_open_,
+                 b_cand_ring_, b_cand_zone_, b_ring_, b_n_edges_, b_chosen_, b_slot_, b_zone_id_, b_zone_hint_,
+                 sphere_, b_zone_face_, b_fail_);
+        launch(zones_, static_cast<int>(n_items));
+        set_args(conclude_, static_cast<int>(n_split), round, b_split_, b_n_edges_, b_zones_ok_, b_chosen_, b_fail_);
+        launch(conclude_, static_cast<int>(n_split));
       }
     }
+
+    // 4. read back (mapped) and scatter into the rows' results (the CPU backend's layout)
+    Mapper out(queue_, ctx_, CL_MAP_READ);
+    const int* n_edges = out.map<int>(b_n_edges_, n);
+    const int* slot = out.map<int>(b_slot_, FEAPREP_EDGES_TRIED * static_cast<size_t>(n));
+    const T* dvol = out.map<T>(b_dvol_, FEAPREP_EDGES_TRIED * static_cast<size_t>(n));
+    const cl_uchar* zones_ok = out.map<cl_uchar>(b_zones_ok_, FEAPREP_EDGES_TRIED * static_cast<size_t>(n));
+    const int* chosen = out.map<int>(b_chosen_, n);
+    const int* zone_face = out.map<int>(b_zone_face_, zone_total);
+    for (size_t r = 0; r < rows.size(); ++r) {
+      (*results)[r].candidate.resize(rows[r].size());
+      (*results)[r].zone_face.resize(rows[r].zone_id.size());
+    }
+    parallel_for(static_cast<long>(parts.size()), threads_, 1, [&](long p) {
+      const Part& part = parts[p];
+      const CandidateRow& row = rows[part.row];
+      RowResult& res_row = (*results)[part.row];
+      const int b = row_base[part.row];
+      const int* faces = zone_face + zone_base[part.row];
+      for (int c = part.c0; c < part.c1; ++c) {
+        const int i = b + c;
+        CandidateResult& res = res_row.candidate[c];
+        res.n_edges = n_edges[i];
+        for (int m = 0; m < FEAPREP_EDGES_TRIED; ++m) {
+          res.slot[m] = slot[FEAPREP_EDGES_TRIED * i + m];
+          res.dvol[m] = dvol[FEAPREP_EDGES_TRIED * i + m];
+          res.zones_ok[m] = zones_ok[FEAPREP_EDGES_TRIED * i + m];
+        }
+        res.chosen = chosen[i];
+        // as the CPU backend: no edge chosen, no zone faces
+        for (int z = row.zone_begin[c]; z < row.zone_begin[c + 1]; ++z) res_row.zone_face[z] = res.chosen < 0 ? -1 : faces[z];
+        if constexpr (!std::is_same_v<T, double>) {
+          // the float build decides nothing alone: the host confirms in double
+          const int z0 = row.zone_begin[c];
+          res = confirm_in_double(row.valence, row.open[c] != 0, row.allowed[c], &row.position[3 * c],
+                                  &row.ring[3 * static_cast<size_t>(row.valence) * c], row.zone_count(c),
+                                  &row.zone_id[z0], &row.zone_hint[z0], zones, options, res, &res_row.zone_face[z0]);
+        }
+      }
+    });
+    out.unmap_all();
   }
 
+  // Kernel arguments in order: Buffers by their cl::Buffer, scalars as they are.
+  static void set_arg(cl::Kernel& k, int at, const Buffer& b) { k.setArg(at, b.buf); }
   template <class T>
-  void upload(Buffer& b, const std::vector<T>& v) {
-    b.fit<T>(ctx_, v.size());
-    if (!v.empty()) queue_.enqueueWriteBuffer(b.buf, CL_FALSE, 0, sizeof(T) * v.size(), v.data());
+  static void set_arg(cl::Kernel& k, int at, const T& x) { k.setArg(at, x); }
+  template <class... A>
+  static void set_args(cl::Kernel& k, const A&... args) {
+    int at = 0;
+    (set_arg(k, at++, args), ...);
+  }
+  void launch(cl::Kernel& k, int items) {
+    queue_.enqueueNDRangeKernel(k, cl::NullRange, global_for(items), cl::NDRange(kGroup));
   }
 
   cl::Device device_;
   std::unique_ptr<Backend> cpu_;  // the fallback
   std::string name_, notice_;
+  bool fp64_ = true;  // double build; false: the float build, confirmed on the host
+  int chunk_ = 256;  // zones per work-item of a split candidate
+  int threads_ = 1;  // host threads for laying out and reading back
   cl::Context ctx_;
   cl::CommandQueue queue_;
-  cl::Kernel edges_, zones_, conclude_;
+  cl::Kernel whole_, edges_, zones_, conclude_;
   Buffer sphere_;
-  // the pass's candidates, flat (host side and device side)
-  std::vector<int> cand_n_, cand_ring_, cand_zone_, zone_id_, item_cand_, item_zone_, list_;
-  std::vector<cl_uchar> cand_open_;
-  std::vector<cl_uint> cand_allowed_;
-  std::vector<double> pos_, ring_;
-  std::vector<cl_char> zone_hint_;
+  // the pass's candidates, flat, in device buffers reused from pass to pass
   Buffer b_cand_n_, b_cand_open_, b_cand_allowed_, b_cand_ring_, b_cand_zone_, b_pos_, b_ring_, b_zone_id_,
-      b_zone_hint_, b_item_cand_, b_item_zone_;
+      b_zone_hint_, b_split_, b_item_cand_, b_item_zone_;
   // results
-  std::vector<int> n_edges_, slot_, chosen_, zone_face_;
-  std::vector<double> dvol_;
-  std::vector<cl_uchar> zones_ok_;
-  Buffer b_n_edges_, b_slot_, b_dvol_, b_zones_ok_, b_chosen_, b_fail_, b_list_[2], b_count_[2],
-      b_zone_face_;
+  Buffer b_n_edges_, b_slot_, b_dvol_, b_zones_ok_, b_chosen_, b_fail_, b_zone_face_;
 };
 
 std::string device_type(cl_device_type t) {
@@ -387,6 +433,8 @@ std::unique_ptr<Backend> make_backend(const BackendRequest& req, std::string* no
   if (req.kind == "cpu") return make_cpu_backend(req.threads);
   if (req.kind != "opencl" && req.kind != "auto")
     throw std::invalid_argument("backend '" + req.kind + "': expected cpu, opencl or auto");
+  if (req.precision != "auto" && req.precision != "double" && req.precision != "float")
+    throw std::invalid_argument("precision '" + req.precision + "': expected auto, double or float");
   auto fallback = [&](const std::string& why) {
     *notice = "OpenCL backend not available (" + why + "); using the CPU backend";
     return make_cpu_backend(req.threads);
@@ -407,13 +455,14 @@ std::unique_ptr<Backend> make_backend(const BackendRequest& req, std::string* no
         }
     }
     const cl::Device& d = all[pick].second;
-    if (!has_fp64(d))
-      return fallback(trim(d.getInfo<CL_DEVICE_NAME>()) +
-                      " has no double precision (cl_khr_fp64), and the float build is not done yet");
+    bool fp64 = has_fp64(d);
+    if (req.precision == "double" && !fp64)
+      return fallback(trim(d.getInfo<CL_DEVICE_NAME>()) + " has no double precision (cl_khr_fp64)");
+    if (req.precision == "float") fp64 = false;
     // FEAPREP_OPENCL_OPTIONS: extra program build options (for experiments, and for the test
     // that a failed build falls back)
     const char* extra = std::getenv("FEAPREP_OPENCL_OPTIONS");
-    return std::make_unique<OpenClBackend>(d, req.threads, extra ? extra : "");
+    return std::make_unique<OpenClBackend>(d, req.threads, fp64, extra ? extra : "");
   } catch (const cl::Error& e) {
     return fallback(e.err() == -1001 ? "no OpenCL platform is installed" : cl_error_text(e));
   } catch (const std::runtime_error& e) {

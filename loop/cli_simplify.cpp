@@ -47,6 +47,7 @@ struct SimplifyArgs {
   std::string in, out, zone = "1.3%", radii_file, volume_tol = "0.1%", volume_ref = "enclosed";
   std::string backend = "cpu";
   int device = -1;
+  std::string precision = "auto";
   std::vector<std::string> regions;
   double flip_angle = 80;
   bool collapse_boundary = false, no_general = false, json = false, quiet = false, verbose = false;
@@ -129,6 +130,7 @@ int run(const SimplifyArgs& a) {
   request.kind = a.backend;
   request.threads = o.threads;
   request.device = a.device;
+  request.precision = a.precision;
   std::string notice;
   auto backend = kernels::make_backend(request, &notice);
   if (!notice.empty()) std::cerr << "feaprep: " << notice << "\n";
@@ -200,6 +202,11 @@ std::function<int()> add_simplify_command(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--device", a->device,
                 "OpenCL device number from `feaprep devices` (-1: the first GPU with fp64, else the first)")
+      ->capture_default_str();
+  c->add_option("--opencl-precision", a->precision,
+                "OpenCL kernels in double (same output as cpu), float (every verdict confirmed in double on\n"
+                "the host; may choose differently), or auto: double where the device has fp64")
+      ->check(CLI::IsMember({"auto", "double", "float"}))
       ->capture_default_str();
   c->add_option("--threads", a->threads, "CPU threads (0: all)")->capture_default_str();
   c->add_flag("--json", a->json, "print the summary as one JSON object on stdout");
