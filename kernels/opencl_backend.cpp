@@ -40,6 +40,7 @@ constexpr int kWholeZones = 32;
 constexpr int kGroup = 16;
 // Candidates per part of the host's copies, which run side by side.
 constexpr int kPartCandidates = 8192;
+constexpr size_t kMaxSize = static_cast<size_t>(1) << 31;  // int offsets on the device
 cl::NDRange global_for(int n) { return cl::NDRange((static_cast<size_t>(n) + kGroup - 1) / kGroup * kGroup); }
 
 std::string cl_error_text(const cl::Error& e) { return std::string(e.what()) + " (error " + std::to_string(e.err()) + ")"; }
@@ -101,15 +102,29 @@ Built build_program(const cl::Device& device, const std::string& options) {
   return b;
 }
 
-// A device buffer that grows (by half again) and is otherwise reused from pass to pass.
+// The largest buffer the backend asks a device for: the device's own limit
+// (CL_DEVICE_MAX_MEM_ALLOC_SIZE), or less with FEAPREP_OPENCL_MAX_BUFFER_BYTES (for a device
+// shared with other work, and for the tests of batching and of the fallback). Passes are cut
+// into batches that fit; a buffer that cannot fit fails as a full device would.
+size_t buffer_limit_from_env() {
+  const char* e = std::getenv("FEAPREP_OPENCL_MAX_BUFFER_BYTES");
+  if (!e || !*e) return SIZE_MAX;
+  char* end = nullptr;
+  const unsigned long long v = std::strtoull(e, &end, 10);
+  return (end && *end == 0 && v > 0) ? static_cast<size_t>(v) : SIZE_MAX;
+}
+
+// A device buffer that grows (by half again, up to the limit) and is otherwise reused from
+// pass to pass.
 struct Buffer {
   cl::Buffer buf;
   size_t bytes = 0;
   template <class T>
-  void fit(const cl::Context& ctx, size_t count) {
+  void fit(const cl::Context& ctx, size_t count, size_t limit) {
     const size_t need = std::max<size_t>(1, count) * sizeof(T);
     if (need <= bytes) return;
-    bytes = need + need / 2;
+    if (need > limit) throw cl::Error(CL_MEM_OBJECT_ALLOCATION_FAILURE, "a buffer over the device's limit");
+    bytes = std::min(need + need / 2, limit);
     // host-allocatable: on a CPU device (PoCL) mapping it is free, on a GPU it is staged
     buf = cl::Buffer(ctx, CL_MEM_READ_WRITE | CL_MEM_ALLOC_HOST_PTR, bytes);
   }
@@ -118,7 +133,8 @@ struct Buffer {
 // Maps buffers for the host to fill or read, and unmaps them all at once.
 class Mapper {
  public:
-  Mapper(cl::CommandQueue& q, const cl::Context& ctx, cl_map_flags flags) : q_(q), ctx_(ctx), flags_(flags) {}
+  Mapper(cl::CommandQueue& q, const cl::Context& ctx, size_t limit, cl_map_flags flags)
+      : q_(q), ctx_(ctx), limit_(limit), flags_(flags) {}
   ~Mapper() {
     try {
       unmap_all();
@@ -128,12 +144,11 @@ class Mapper {
   // Fits b to count Ts and maps them (count 0 maps one, never used).
   template <class T>
   T* map(Buffer& b, size_t count) {
-    b.fit<T>(ctx_, count);
+    b.fit<T>(ctx_, count, limit_);
     void* p = q_.enqueueMapBuffer(b.buf, CL_TRUE, flags_, 0, std::max<size_t>(1, count) * sizeof(T));
     mapped_.emplace_back(b.buf, p);
     return static_cast<T*>(p);
   }
-  void* last() const { return mapped_.back().second; }
   void unmap_all() {
     for (auto& [buf, p] : mapped_) q_.enqueueUnmapMemObject(buf, p);
     mapped_.clear();
@@ -142,6 +157,7 @@ class Mapper {
  private:
   cl::CommandQueue& q_;
   const cl::Context& ctx_;
+  size_t limit_;
   cl_map_flags flags_;
   std::vector<std::pair<cl::Buffer, void*>> mapped_;
 };
@@ -152,6 +168,7 @@ class OpenClBackend final : public Backend {
       : device_(device), cpu_(make_cpu_backend(threads)), fp64_(fp64) {
     name_ = trim(device.getInfo<CL_DEVICE_NAME>());
     threads_ = cpu_->threads_used();
+    limit_ = std::min<size_t>(device.getInfo<CL_DEVICE_MAX_MEM_ALLOC_SIZE>(), buffer_limit_from_env());
     chunk_ = (device.getInfo<CL_DEVICE_TYPE>() & CL_DEVICE_TYPE_GPU) ? 64 : 256;
     std::string options = "-cl-std=CL1.2";
     // PoCL's clang takes __builtin_prefetch (its OpenCL prefetch() does nothing); the zone
@@ -174,12 +191,12 @@ class OpenClBackend final : public Backend {
     try {
       const size_t count = 4 * static_cast<size_t>(zones.count);
       if (fp64_) {
-        sphere_.fit<double>(ctx_, count);
+        sphere_.fit<double>(ctx_, count, limit_);
         if (count > 0) queue_.enqueueWriteBuffer(sphere_.buf, CL_TRUE, 0, sizeof(double) * count, zones.sphere);
       } else {
         // centers rounded to float, radii too: the host confirms every verdict in double
         std::vector<float> table(zones.sphere, zones.sphere + count);
-        sphere_.fit<float>(ctx_, count);
+        sphere_.fit<float>(ctx_, count, limit_);
         if (count > 0) queue_.enqueueWriteBuffer(sphere_.buf, CL_TRUE, 0, sizeof(float) * count, table.data());
       }
     } catch (const cl::Error& e) {
@@ -213,134 +230,171 @@ class OpenClBackend final : public Backend {
   }
 
   // The pass on the device: lay the rows out flat, queue every launch, read back once.
-  // T: the device's real (double, or float for the float build).
+  // A run of candidates c0 .. c1-1 of one row, and where its data goes in its batch.
+  struct Part {
+    int row = 0, c0 = 0, c1 = 0;
+    size_t cand = 0, ring = 0, zone = 0, split = 0, item = 0;  // offsets in the batch
+    size_t n_ring = 0, n_zone = 0, n_split = 0, n_item = 0;    // its counts
+  };
+
+  // T: the device's real (double, or float for the float build). The pass is cut into parts
+  // (runs of one row, copied side by side) and the parts into batches whose buffers fit the
+  // device; a first pass on the large part is one batch.
   template <class T>
   void run(const std::vector<CandidateRow>& rows, const ZoneTable& zones, const EvalOptions& options,
            std::vector<RowResult>* results) {
-    // 1. the rows, flat, written straight into the (mapped) device buffers: candidate c of
-    // row r is i = row_base[r] + c. Candidates with more zones than the whole kernel takes are
-    // split: chunks of their zones are the work-items of the zone kernel. The copy runs in
-    // parts of rows side by side (a first pass moves some 60 MB).
-    struct Part {
-      int row, c0, c1;       // candidates c0 .. c1-1 of the row
-      size_t split, items;   // where its split candidates and their items start
-    };
+    results->resize(rows.size());
     std::vector<Part> parts;
-    std::vector<int> row_base(rows.size() + 1, 0);
-    std::vector<size_t> ring_base(rows.size() + 1, 0), zone_base(rows.size() + 1, 0);
-    size_t n_split = 0, n_items = 0;
     for (size_t r = 0; r < rows.size(); ++r) {
       const CandidateRow& row = rows[r];
-      row_base[r + 1] = row_base[r] + row.size();
-      ring_base[r + 1] = ring_base[r] + row.ring.size();
-      zone_base[r + 1] = zone_base[r] + row.zone_id.size();
-      for (int c0 = 0; c0 < row.size(); c0 += kPartCandidates) {
-        Part part{static_cast<int>(r), c0, std::min(row.size(), c0 + kPartCandidates), n_split, n_items};
-        for (int c = part.c0; c < part.c1; ++c)
-          if (row.zone_count(c) > kWholeZones) {
-            ++n_split;
-            n_items += (row.zone_count(c) + chunk_ - 1) / chunk_;
-          }
-        parts.push_back(part);
+      (*results)[r].candidate.resize(row.size());
+      (*results)[r].zone_face.resize(row.zone_id.size());
+      Part part;
+      part.row = static_cast<int>(r);
+      const size_t ring_per = 3 * static_cast<size_t>(row.valence);
+      for (int c = 0; c < row.size(); ++c) {
+        const size_t nz = row.zone_count(c), items = nz > kWholeZones ? (nz + chunk_ - 1) / chunk_ : 0;
+        const bool full = part.c1 - part.c0 >= kPartCandidates ||
+                          (part.n_ring + ring_per) * sizeof(T) > limit_ || (part.n_zone + nz) * sizeof(int) > limit_;
+        if (part.c1 > part.c0 && full) {
+          parts.push_back(part);
+          part = Part{};
+          part.row = static_cast<int>(r);
+          part.c0 = part.c1 = c;
+        }
+        part.c1 = c + 1;
+        part.n_ring += ring_per;
+        part.n_zone += nz;
+        part.n_split += items > 0;
+        part.n_item += items;
       }
+      if (part.c1 > part.c0) parts.push_back(part);
     }
-    const int n = row_base.back();
-    const size_t ring_total = ring_base.back(), zone_total = zone_base.back();
-    results->resize(rows.size());
-    if (n == 0) {
-      for (size_t r = 0; r < rows.size(); ++r) (*results)[r] = RowResult{};
-      return;
+    // batches: consecutive parts while every buffer fits
+    size_t p0 = 0;
+    while (p0 < parts.size()) {
+      size_t n = 0, ring = 0, zone = 0, split = 0, item = 0, p1 = p0;
+      const size_t per_cand = FEAPREP_EDGES_TRIED * std::max(sizeof(T), sizeof(int));
+      for (; p1 < parts.size(); ++p1) {
+        Part& q = parts[p1];
+        const size_t k = q.c1 - q.c0;
+        const bool fits = (n + k + 1) * per_cand <= limit_ && (ring + q.n_ring) * sizeof(T) <= limit_ &&
+                          (zone + q.n_zone) * sizeof(int) <= limit_ && (item + q.n_item) * sizeof(int) <= limit_ &&
+                          3 * (n + k) * sizeof(T) <= limit_ && ring + q.n_ring < kMaxSize && zone + q.n_zone < kMaxSize;
+        if (!fits) break;
+        q.cand = n;
+        q.ring = ring;
+        q.zone = zone;
+        q.split = split;
+        q.item = item;
+        n += k;
+        ring += q.n_ring;
+        zone += q.n_zone;
+        split += q.n_split;
+        item += q.n_item;
+      }
+      if (p1 == p0)  // one part alone is over the limit (a candidate with too many zones)
+        throw cl::Error(CL_MEM_OBJECT_ALLOCATION_FAILURE, "a candidate too large for the device's buffers");
+      run_batch<T>(rows, zones, options, &parts[p0], &parts[0] + p1, n, ring, zone, split, item, results);
+      p0 = p1;
     }
-    Mapper in(queue_, ctx_, CL_MAP_WRITE_INVALIDATE_REGION);
+  }
+
+  // One batch: lay its parts out flat, queue every launch, read back once.
+  template <class T>
+  void run_batch(const std::vector<CandidateRow>& rows, const ZoneTable& zones, const EvalOptions& options,
+                 const Part* first, const Part* last, size_t n, size_t ring_total, size_t zone_total, size_t n_split,
+                 size_t n_items, std::vector<RowResult>* results) {
+    const long n_parts = last - first;
+    // 1. the candidates, flat, written straight into the (mapped) device buffers
+    Mapper in(queue_, ctx_, limit_, CL_MAP_WRITE_INVALIDATE_REGION);
     int* cand_n = in.map<int>(b_cand_n_, n);
     cl_uchar* cand_open = in.map<cl_uchar>(b_cand_open_, n);
     cl_uint* cand_allowed = in.map<cl_uint>(b_cand_allowed_, n);
     int* cand_ring = in.map<int>(b_cand_ring_, n);
     int* cand_zone = in.map<int>(b_cand_zone_, n + 1);
-    T* pos = in.map<T>(b_pos_, 3 * static_cast<size_t>(n));
+    T* pos = in.map<T>(b_pos_, 3 * n);
     T* ring = in.map<T>(b_ring_, ring_total);
     int* zone_id = in.map<int>(b_zone_id_, zone_total);
     cl_char* zone_hint = in.map<cl_char>(b_zone_hint_, zone_total);
     int* split = in.map<int>(b_split_, n_split);
     int* item_cand = in.map<int>(b_item_cand_, n_items);
     int* item_zone = in.map<int>(b_item_zone_, n_items);
-    parallel_for(static_cast<long>(parts.size()), threads_, 1, [&](long p) {
-      const Part& part = parts[p];
+    parallel_for(n_parts, threads_, 1, [&](long p) {
+      const Part& part = first[p];
       const CandidateRow& row = rows[part.row];
-      const int b = row_base[part.row], v = row.valence;
-      size_t s_at = part.split, it_at = part.items;
-      for (int c = part.c0; c < part.c1; ++c) {
-        const int i = b + c, z0 = static_cast<int>(zone_base[part.row]) + row.zone_begin[c];
+      const int v = row.valence;
+      const size_t c0 = part.c0, c1 = part.c1, r3 = 3 * static_cast<size_t>(v);
+      const size_t zb = row.zone_begin[c0];  // the part's first zone in its row
+      size_t s_at = part.split, it_at = part.item;
+      for (size_t c = c0; c < c1; ++c) {
+        const size_t i = part.cand + (c - c0);
+        const int z0 = static_cast<int>(part.zone + (row.zone_begin[c] - zb));
         cand_n[i] = v;
-        cand_ring[i] = static_cast<int>(ring_base[part.row] + 3 * static_cast<size_t>(v) * c);
+        cand_ring[i] = static_cast<int>(part.ring + r3 * (c - c0));
         cand_zone[i] = z0;
-        if (row.zone_count(c) > kWholeZones) {
-          split[s_at++] = i;
-          for (int z = z0; z < z0 + row.zone_count(c); z += chunk_) {
-            item_cand[it_at] = i;
+        const int nz = row.zone_count(static_cast<int>(c));
+        if (nz > kWholeZones) {
+          split[s_at++] = static_cast<int>(i);
+          for (int z = z0; z < z0 + nz; z += chunk_) {
+            item_cand[it_at] = static_cast<int>(i);
             item_zone[it_at++] = z;
           }
         }
       }
-      const size_t c0 = part.c0, c1 = part.c1, r3 = 3 * static_cast<size_t>(v);
-      std::copy(&row.open[c0], &row.open[0] + c1, cand_open + b + c0);
-      std::copy(&row.allowed[c0], &row.allowed[0] + c1, cand_allowed + b + c0);
-      std::copy(&row.position[3 * c0], &row.position[0] + 3 * c1, pos + 3 * (b + c0));
-      std::copy(&row.ring[r3 * c0], &row.ring[0] + r3 * c1, ring + ring_base[part.row] + r3 * c0);
-      const size_t z0 = row.zone_begin[c0], z1 = row.zone_begin[c1];
-      std::copy(&row.zone_id[0] + z0, &row.zone_id[0] + z1, zone_id + zone_base[part.row] + z0);
-      std::copy(&row.zone_hint[0] + z0, &row.zone_hint[0] + z1, zone_hint + zone_base[part.row] + z0);
+      std::copy(&row.open[0] + c0, &row.open[0] + c1, cand_open + part.cand);
+      std::copy(&row.allowed[0] + c0, &row.allowed[0] + c1, cand_allowed + part.cand);
+      std::copy(&row.position[0] + 3 * c0, &row.position[0] + 3 * c1, pos + 3 * part.cand);
+      std::copy(&row.ring[0] + r3 * c0, &row.ring[0] + r3 * c1, ring + part.ring);
+      const size_t ze = row.zone_begin[c1];
+      std::copy(&row.zone_id[0] + zb, &row.zone_id[0] + ze, zone_id + part.zone);
+      std::copy(&row.zone_hint[0] + zb, &row.zone_hint[0] + ze, zone_hint + part.zone);
     });
     cand_zone[n] = static_cast<int>(zone_total);
     in.unmap_all();
-    b_n_edges_.fit<int>(ctx_, n);
-    b_slot_.fit<int>(ctx_, FEAPREP_EDGES_TRIED * static_cast<size_t>(n));
-    b_dvol_.fit<T>(ctx_, FEAPREP_EDGES_TRIED * static_cast<size_t>(n));
-    b_zones_ok_.fit<cl_uchar>(ctx_, FEAPREP_EDGES_TRIED * static_cast<size_t>(n));
-    b_chosen_.fit<int>(ctx_, n);
-    b_fail_.fit<int>(ctx_, n);
-    b_zone_face_.fit<int>(ctx_, zone_total);
+    b_n_edges_.fit<int>(ctx_, n, limit_);
+    b_slot_.fit<int>(ctx_, FEAPREP_EDGES_TRIED * n, limit_);
+    b_dvol_.fit<T>(ctx_, FEAPREP_EDGES_TRIED * n, limit_);
+    b_zones_ok_.fit<cl_uchar>(ctx_, FEAPREP_EDGES_TRIED * n, limit_);
+    b_chosen_.fit<int>(ctx_, n, limit_);
+    b_fail_.fit<int>(ctx_, n, limit_);
+    b_zone_face_.fit<int>(ctx_, zone_total, limit_);
 
-    // 3. the launches: whole candidates; the split ones in steps
-    set_args(whole_, n, kWholeZones, b_cand_n_, b_cand_open_, b_cand_allowed_, b_cand_ring_, b_cand_zone_, b_pos_,
-             b_ring_, static_cast<T>(options.cos_max_flip), static_cast<T>(options.min_area_ratio), b_zone_id_, b_zone_hint_, sphere_, b_n_edges_,
-             b_slot_, b_dvol_, b_zones_ok_, b_chosen_, b_zone_face_);
-    launch(whole_, n);
+    // 2. the launches: whole candidates; the split ones in steps
+    const T cos_max = static_cast<T>(options.cos_max_flip), min_area = static_cast<T>(options.min_area_ratio);
+    set_args(whole_, static_cast<int>(n), kWholeZones, b_cand_n_, b_cand_open_, b_cand_allowed_, b_cand_ring_,
+             b_cand_zone_, b_pos_, b_ring_, cos_max, min_area, b_zone_id_, b_zone_hint_, sphere_, b_n_edges_, b_slot_,
+             b_dvol_, b_zones_ok_, b_chosen_, b_zone_face_);
+    launch(whole_, static_cast<int>(n));
     if (n_split > 0) {
       set_args(edges_, static_cast<int>(n_split), b_split_, b_cand_n_, b_cand_open_, b_cand_allowed_, b_cand_ring_,
-               b_pos_, b_ring_, static_cast<T>(options.cos_max_flip), static_cast<T>(options.min_area_ratio), b_n_edges_, b_slot_, b_dvol_, b_zones_ok_, b_chosen_,
-               b_fail_);
-      launch(edges_, n_split);
+               b_pos_, b_ring_, cos_max, min_area, b_n_edges_, b_slot_, b_dvol_, b_zones_ok_, b_chosen_, b_fail_);
+      launch(edges_, static_cast<int>(n_split));
       for (int round = 0; round < FEAPREP_EDGES_TRIED; ++round) {
-        set_args(zones_, static_cast<int>(n_items), round, chunk_, b_item_cand_, b_item_zone_, b_cand_n_, b_cand_open_,
-                 b_cand_ring_, b_cand_zone_, b_ring_, b_n_edges_, b_chosen_, b_slot_, b_zone_id_, b_zone_hint_,
-                 sphere_, b_zone_face_, b_fail_);
+        set_args(zones_, static_cast<int>(n_items), round, chunk_, b_item_cand_, b_item_zone_, b_cand_n_,
+                 b_cand_open_, b_cand_ring_, b_cand_zone_, b_ring_, b_n_edges_, b_chosen_, b_slot_, b_zone_id_,
+                 b_zone_hint_, sphere_, b_zone_face_, b_fail_);
         launch(zones_, static_cast<int>(n_items));
         set_args(conclude_, static_cast<int>(n_split), round, b_split_, b_n_edges_, b_zones_ok_, b_chosen_, b_fail_);
         launch(conclude_, static_cast<int>(n_split));
       }
     }
 
-    // 4. read back (mapped) and scatter into the rows' results (the CPU backend's layout)
-    Mapper out(queue_, ctx_, CL_MAP_READ);
+    // 3. read back (mapped) into the rows' results (the CPU backend's layout)
+    Mapper out(queue_, ctx_, limit_, CL_MAP_READ);
     const int* n_edges = out.map<int>(b_n_edges_, n);
-    const int* slot = out.map<int>(b_slot_, FEAPREP_EDGES_TRIED * static_cast<size_t>(n));
-    const T* dvol = out.map<T>(b_dvol_, FEAPREP_EDGES_TRIED * static_cast<size_t>(n));
-    const cl_uchar* zones_ok = out.map<cl_uchar>(b_zones_ok_, FEAPREP_EDGES_TRIED * static_cast<size_t>(n));
+    const int* slot = out.map<int>(b_slot_, FEAPREP_EDGES_TRIED * n);
+    const T* dvol = out.map<T>(b_dvol_, FEAPREP_EDGES_TRIED * n);
+    const cl_uchar* zones_ok = out.map<cl_uchar>(b_zones_ok_, FEAPREP_EDGES_TRIED * n);
     const int* chosen = out.map<int>(b_chosen_, n);
     const int* zone_face = out.map<int>(b_zone_face_, zone_total);
-    for (size_t r = 0; r < rows.size(); ++r) {
-      (*results)[r].candidate.resize(rows[r].size());
-      (*results)[r].zone_face.resize(rows[r].zone_id.size());
-    }
-    parallel_for(static_cast<long>(parts.size()), threads_, 1, [&](long p) {
-      const Part& part = parts[p];
+    parallel_for(n_parts, threads_, 1, [&](long p) {
+      const Part& part = first[p];
       const CandidateRow& row = rows[part.row];
       RowResult& res_row = (*results)[part.row];
-      const int b = row_base[part.row];
-      const int* faces = zone_face + zone_base[part.row];
+      const size_t zb = row.zone_begin[part.c0];
       for (int c = part.c0; c < part.c1; ++c) {
-        const int i = b + c;
+        const size_t i = part.cand + (c - part.c0);
         CandidateResult& res = res_row.candidate[c];
         res.n_edges = n_edges[i];
         for (int m = 0; m < FEAPREP_EDGES_TRIED; ++m) {
@@ -350,10 +404,11 @@ class OpenClBackend final : public Backend {
         }
         res.chosen = chosen[i];
         // as the CPU backend: no edge chosen, no zone faces
-        for (int z = row.zone_begin[c]; z < row.zone_begin[c + 1]; ++z) res_row.zone_face[z] = res.chosen < 0 ? -1 : faces[z];
+        const int z0 = row.zone_begin[c];
+        for (int z = z0; z < row.zone_begin[c + 1]; ++z)
+          res_row.zone_face[z] = res.chosen < 0 ? -1 : zone_face[part.zone + (z - zb)];
         if constexpr (!std::is_same_v<T, double>) {
           // the float build decides nothing alone: the host confirms in double
-          const int z0 = row.zone_begin[c];
           res = confirm_in_double(row.valence, row.open[c] != 0, row.allowed[c], &row.position[3 * c],
                                   &row.ring[3 * static_cast<size_t>(row.valence) * c], row.zone_count(c),
                                   &row.zone_id[z0], &row.zone_hint[z0], zones, options, res, &res_row.zone_face[z0]);
@@ -361,6 +416,7 @@ class OpenClBackend final : public Backend {
       }
     });
     out.unmap_all();
+    queue_.finish();
   }
 
   // Kernel arguments in order: Buffers by their cl::Buffer, scalars as they are.
@@ -382,6 +438,7 @@ class OpenClBackend final : public Backend {
   bool fp64_ = true;  // double build; false: the float build, confirmed on the host
   int chunk_ = 256;  // zones per work-item of a split candidate
   int threads_ = 1;  // host threads for laying out and reading back
+  size_t limit_ = SIZE_MAX;  // largest buffer (buffer_limit_from_env)
   cl::Context ctx_;
   cl::CommandQueue queue_;
   cl::Kernel whole_, edges_, zones_, conclude_;
@@ -444,8 +501,8 @@ std::unique_ptr<Backend> make_backend(const BackendRequest& req, std::string* no
     if (all.empty()) return fallback("the OpenCL platforms have no devices");
     int pick = req.device;
     if (pick >= static_cast<int>(all.size()))
-      return fallback("no device " + std::to_string(pick) + ": there are " + std::to_string(all.size()) +
-                      " (feaprep devices lists them)");
+      return fallback("no device " + std::to_string(pick) + ": the devices are numbered 0 to " +
+                      std::to_string(all.size() - 1) + " (feaprep devices lists them)");
     if (pick < 0) {
       pick = 0;
       for (size_t i = 0; i < all.size(); ++i)

@@ -25,6 +25,8 @@ packages=(
   libtomlplusplus-dev    # the study file (TOML)
   libceres-dev           # fitting the error-zone radii in the adaptive loop
   calculix-ccx           # CalculiX: the independent solver the tests compare against
+  ocl-icd-opencl-dev opencl-c-headers opencl-clhpp-headers  # the OpenCL backend (loader, C and C++ headers)
+  pocl-opencl-icd        # PoCL: an OpenCL device on the CPU, so the OpenCL path runs everywhere
 )
 # extra packages a caller needs (the fuzz and sanitizer scripts: clang's runtimes)
 read -r -a extra <<<"${FEAPREP_EXTRA_PACKAGES:-}"
