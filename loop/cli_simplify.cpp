@@ -62,6 +62,7 @@ nlohmann::json to_json(const SimplifySummary& s, const ValidationReport& v, cons
       {"output", out},
       {"backend", s.backend},
       {"device", s.device},
+      {"backend_notice", s.backend_notice},
       {"threads", s.threads_used},
       {"closed", v.closed()},
       {"boundary_edges", v.boundary_edges},

@@ -75,7 +75,7 @@ else()
 endif()
 
 # The command line as a user runs it (VTK reads the .vtp back; the CGAL checker checks).
-add_executable(cli_tests loop/cli_simplify_test.cpp)
+add_executable(cli_tests loop/cli_simplify_test.cpp loop/cli_opencl_test.cpp)
 target_include_directories(cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json
                       VTK::CommonCore VTK::CommonDataModel VTK::IOXML)

@@ -3,7 +3,12 @@
 // paper's zone of 1.3% of the bounding-box diagonal.
 //
 // One benchmark per (part, method), each one iteration repeated (median reported):
-//   <part>/ours       feaprep::simplify, CPU backend, volume criterion out of the way (100%)
+//   <part>/ours       feaprep::simplify, CPU backend on all threads (FEAPREP_BENCH_THREADS),
+//                     volume criterion out of the way (100%)
+//   <part>/ours_1t    the same on 1 thread
+//   <part>/ours_ocl   the same with the OpenCL backend (double) on the first OpenCL device
+//                     (PoCL on this machine; FEAPREP_BENCH_DEVICE picks another); skipped with
+//                     the reason when there is none. The program is built before the timed loop.
 //   <part>/meshopt    meshopt_simplify
 //   <part>/openmesh   OpenMesh Decimater (fandisk only: tens of seconds there)
 //   <part>/vtk        vtkDecimatePro
@@ -144,22 +149,35 @@ void skip(benchmark::State& state, const std::string& why) {
   state.SkipWithError(messages.back()->c_str());
 }
 
-void bm_ours(benchmark::State& state, std::string path) {
+void bm_ours(benchmark::State& state, std::string path, std::string backend_kind, int threads) {
   try {
     const Part& part = load_part(path);
     feaprep::SimplifyOptions o;
     o.zone = kZone;
     o.zone_relative = true;
     o.volume_tol = 1.0;  // 100%: the volume criterion out of the way, as the peers have none
-    o.threads = env_int("FEAPREP_BENCH_THREADS", 0);
+    o.threads = threads;
     const auto radii = feaprep::resolve_radii(
         o, part.report.vertices - part.report.unreferenced_vertices, part.report.bbox_diagonal);
-    auto backend = feaprep::kernels::make_cpu_backend(o.threads);
+    feaprep::kernels::BackendRequest request;
+    request.kind = backend_kind;
+    request.threads = o.threads;
+    request.device = env_int("FEAPREP_BENCH_DEVICE", -1);
+    std::string notice;
+    auto backend = feaprep::kernels::make_backend(request, &notice);
+    if (!notice.empty()) {
+      skip(state, notice);
+      return;
+    }
     feaprep::Surface s;
     feaprep::build_surface(part.soup, &s);  // fresh per repetition: simplify works in place
 
     feaprep::SimplifySummary sum;
     for (auto _ : state) sum = feaprep::simplify(&s, radii, o, backend.get());
+    if (!sum.backend_notice.empty()) {
+      skip(state, sum.backend_notice);
+      return;
+    }
 
     set_zone_counters(state, part, surface_soup(s));
     state.counters["passes"] = sum.passes;
@@ -206,7 +224,10 @@ void add(const std::string& name, int reps, std::function<void(benchmark::State&
 
 void register_part(const std::string& label, const std::string& path, bool with_openmesh,
                    int reps, int slow_reps) {
-  add(label + "/ours", reps, [path](benchmark::State& st) { bm_ours(st, path); });
+  const int threads = env_int("FEAPREP_BENCH_THREADS", 0);
+  add(label + "/ours", reps, [path, threads](benchmark::State& st) { bm_ours(st, path, "cpu", threads); });
+  add(label + "/ours_1t", reps, [path](benchmark::State& st) { bm_ours(st, path, "cpu", 1); });
+  add(label + "/ours_ocl", reps, [path, threads](benchmark::State& st) { bm_ours(st, path, "opencl", threads); });
   add(label + "/meshopt", reps, [path](benchmark::State& st) {
     bm_peer(st, path, feaprep::bench::make_meshopt_peer);
   });
@@ -243,6 +264,10 @@ int main(int argc, char** argv) {
   benchmark::AddCustomContext("zone", "1.3% of the bounding-box diagonal");
   benchmark::AddCustomContext("fandisk", fandisk.empty() ? "absent" : fandisk);
   benchmark::AddCustomContext("large", large.empty() ? "absent" : large);
+  std::string why, devices;
+  for (const auto& d : feaprep::kernels::list_opencl_devices(&why))
+    devices += (devices.empty() ? "" : "; ") + std::to_string(d.index) + ": " + d.name + " (" + d.platform + ")";
+  benchmark::AddCustomContext("opencl_devices", devices.empty() ? "none: " + why : devices);
   benchmark::AddCustomContext("ours_threads",
                               std::to_string(env_int("FEAPREP_BENCH_THREADS", 0)) + " (0 = all)");
 

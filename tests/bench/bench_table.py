@@ -12,9 +12,11 @@ gives our phase times (seconds, medians). Skipped benchmarks are listed with the
 import json
 import sys
 
-METHOD_ORDER = ["ours", "meshopt", "openmesh", "vtk"]
+METHOD_ORDER = ["ours", "ours_1t", "ours_ocl", "meshopt", "openmesh", "vtk"]
 METHOD_NAME = {
-    "ours": "feaprep (ours)",
+    "ours": "feaprep (ours), CPU, all threads",
+    "ours_1t": "feaprep (ours), CPU, 1 thread",
+    "ours_ocl": "feaprep (ours), OpenCL",
     "meshopt": "meshoptimizer meshopt_simplify",
     "openmesh": "OpenMesh Decimater (Quadric+Hausdorff+NormalFlipping)",
     "vtk": "vtkDecimatePro",
@@ -60,6 +62,8 @@ def table(context, rows, errors, markdown):
     if load:
         out += [f"load average at start: {', '.join(f'{x:.2f}' for x in load)} "
                 f"({context.get('num_cpus', '?')} CPUs)", ""]
+    if context.get("opencl_devices"):
+        out += [f"OpenCL devices: {context['opencl_devices']}", ""]
     parts = []
     for part, _ in rows:
         if part not in parts:
@@ -81,14 +85,23 @@ def table(context, rows, errors, markdown):
                          f"{r.get('max_zone_ratio', float('nan')):.3f}"] + ratios)
     out += render(head, body, markdown)
 
-    ours = [(p, rows[(p, "ours")]) for p in parts if (p, "ours") in rows]
+    ours = [(p, m, rows[(p, m)]) for p in parts for m in ("ours", "ours_1t", "ours_ocl") if (p, m) in rows]
     if ours:
         out.append("")
-        head2 = ["part", "passes", "threads"] + PHASES + ["max_zone_use (own)"]
-        body2 = [[p, f"{int(round(r.get('passes', -1)))}", f"{int(round(r.get('threads_used', -1)))}"]
+        head2 = ["part", "method", "passes", "threads"] + PHASES + ["max_zone_use (own)"]
+        body2 = [[p, m, f"{int(round(r.get('passes', -1)))}", f"{int(round(r.get('threads_used', -1)))}"]
                  + [f"{r.get(k, float('nan')):.4f}" for k in PHASES]
-                 + [f"{r.get('max_zone_use', float('nan')):.3f}"] for p, r in ours]
+                 + [f"{r.get('max_zone_use', float('nan')):.3f}"] for p, m, r in ours]
         out += render(head2, body2, markdown)
+        # the OpenCL backend against the CPU reference, on each part (issue 6's ratios)
+        ratios = []
+        for p in parts:
+            r1, rn, rc = (rows.get((p, m), {}).get("wall_s") for m in ("ours_1t", "ours", "ours_ocl"))
+            if rc:
+                ratios.append([p, f"x {r1 / rc:.2f}" if r1 else "-", f"x {rn / rc:.2f}" if rn else "-"])
+        if ratios:
+            out.append("")
+            out += render(["part", "OpenCL speed-up over CPU 1 thread", "over CPU all threads"], ratios, markdown)
     if errors:
         out.append("")
         for part, m, msg in errors:

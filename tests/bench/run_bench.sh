@@ -85,7 +85,7 @@ cpu="$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -n 1)"
   echo "- machine: $cpu, $(nproc) cores, $(uname -sr)"
   echo "- commit: $commit ($dirty files changed or untracked)"
   echo "- load average: $load_before before, $load_after after the run"
-  echo "- backend: cpu, threads ${FEAPREP_BENCH_THREADS:-0} (0 = all), OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-unset}; zone 1.3% of the bounding-box diagonal"
+  echo "- ours: CPU backend with threads ${FEAPREP_BENCH_THREADS:-0} (0 = all) and with 1, OpenCL backend on device ${FEAPREP_BENCH_DEVICE:--1} (-1 = the first GPU with fp64, else the first), OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-unset}; zone 1.3% of the bounding-box diagonal"
   echo "- large part: $FEAPREP_LARGE_PART$([[ -f $FEAPREP_LARGE_PART ]] || echo ' (absent: skipped)')"
   echo "- raw: $(basename "$json")"
   echo

@@ -163,6 +163,58 @@ TEST(CollapseMath, EvaluateCandidateAppliesTheZoneTest) {
   EXPECT_TRUE(fp_face_survives(4, 0, r.dest(), zone_face));
 }
 
+// The float build's host check (confirm_in_double): a device verdict that holds in double is
+// kept (volume variations recomputed in double); one whose zone face does not hold, or whose
+// edge fails the flip test in double, is replaced by the full double evaluation.
+TEST(CollapseMath, ConfirmInDoubleKeepsWhatHoldsAndRedoesWhatDoesNot) {
+  const double ring[12] = {1, 0, 0, 0, 1, 0, -1, 0, 0, 0, -1, 0};
+  const double low[3] = {0, 0, 0.05}, tall[3] = {0, 0, 0.5};
+  const double table_data[8] = {0, 0, 0.05, 0.2, 0, 0, 0.5, 0.2};
+  feaprep::kernels::ZoneTable table;
+  table.sphere = table_data;
+  table.count = 2;
+  const int low_id = 0, tall_id = 1;
+  const std::int8_t own = -1;
+  feaprep::kernels::EvalOptions opt;
+  int reference_face = -1;
+  const auto reference =
+      feaprep::kernels::evaluate_candidate(4, false, 0xfu, low, ring, 1, &low_id, &own, table, opt, &reference_face);
+  ASSERT_GE(reference.chosen, 0);
+
+  // a device answer as a float build gives it: the right verdict, a rounded volume variation
+  auto device = reference;
+  for (int m = 0; m < device.n_edges; ++m) device.dvol[m] = static_cast<float>(device.dvol[m]) * (1 + 1e-6);
+  int face = reference_face;
+  auto confirmed = feaprep::kernels::confirm_in_double(4, false, 0xfu, low, ring, 1, &low_id, &own, table, opt,
+                                                       device, &face);
+  EXPECT_EQ(confirmed.dest(), reference.dest());
+  EXPECT_EQ(face, reference_face);
+  for (int m = 0; m < confirmed.n_edges; ++m) EXPECT_EQ(confirmed.dvol[m], reference.dvol[m]) << "edge " << m;
+
+  // a wrong zone face (the one that vanishes with the collapse): evaluated again in double
+  face = reference.dest();
+  confirmed = feaprep::kernels::confirm_in_double(4, false, 0xfu, low, ring, 1, &low_id, &own, table, opt, device,
+                                                  &face);
+  EXPECT_EQ(confirmed.dest(), reference.dest());
+  EXPECT_EQ(face, reference_face);
+
+  // the tall apex's zone (0.5 above the plane, radius 0.2) is lost by every collapse: a device
+  // that claims otherwise is overruled
+  int tall_face = -1;
+  const auto tall_ref =
+      feaprep::kernels::evaluate_candidate(4, false, 0xfu, tall, ring, 1, &tall_id, &own, table, opt, &tall_face);
+  ASSERT_EQ(tall_ref.chosen, -1);
+  ASSERT_GT(tall_ref.n_edges, 0);
+  auto wrong = tall_ref;
+  wrong.chosen = 0;
+  wrong.zones_ok[0] = 1;
+  tall_face = (tall_ref.slot[0] + 2) % 4;  // a surviving face, but 0.5 from the zone's center
+  confirmed = feaprep::kernels::confirm_in_double(4, false, 0xfu, tall, ring, 1, &tall_id, &own, table, opt, wrong,
+                                                  &tall_face);
+  EXPECT_EQ(confirmed.chosen, -1);
+  EXPECT_EQ(tall_face, -1);
+}
+
 TEST(CollapseMath, OpenRingCollapsesOnlyAlongTheBoundary) {
   // half a hexagon: v on the boundary, ring u0..u3 from boundary to boundary
   const double ring[12] = {1, 0, 0, 0.5, 0.8, 0, -0.5, 0.8, 0, -1, 0, 0};

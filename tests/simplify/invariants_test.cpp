@@ -3,7 +3,8 @@
 //   closed, 2-manifold, outward, free of self-intersections; every original vertex within
 //   its zone radius of the output; net volume change within the tolerance; TetGen (its
 //   command-line program) tetrahedralizes it; the same output bytes on repeated runs and with
-//   1 or 2 threads.
+//   1 or 2 threads; and the OpenCL backend's mesh (double) is the CPU's, byte for byte, while
+//   its float build keeps every invariant.
 // Parts: the bundled ones (tests/data/parts, examples/bracket), two drawn here (a thin wavy
 // wall and a part whose zones come from a radii file), and every part of ../shared/data when
 // that folder exists (skipped otherwise).
@@ -11,9 +12,12 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <map>
 
 #include <nlohmann/json.hpp>
 
+#include "support/opencl.h"
 #include "support/run.h"
 #include "support/test_meshes.h"
 
@@ -66,45 +70,13 @@ std::string make_input(const PartCase& c, const ScratchDir& dir) {
   return c.path;
 }
 
-class Invariants : public ::testing::TestWithParam<PartCase> {};
-
-TEST_P(Invariants, HoldOnPart) {
-  const PartCase& c = GetParam();
-  ScratchDir dir;
-  const std::string in = make_input(c, dir);
-  if (!fs::exists(in)) GTEST_SKIP() << in << " is not here (../shared/data absent)";
-
-  std::string zone_args = "--zone " + c.zone, check_zone = "--zone " + c.zone;
-  if (c.radii) {
-    // radii from 0.2% to 2% of the diagonal, varying along x: a per-vertex size map
-    const RunResult probe = run(quote(FEAPREP_CHECK) + " --original " + quote(in) + " --simplified " +
-                                quote(in) + " --zone 0");
-    ASSERT_EQ(probe.exit_code, 0) << probe.err;
-    const auto j = nlohmann::json::parse(probe.out);
-    const double diag = j["original_diagonal"];
-    const long nv = j["original_vertices"];
-    std::ofstream radii(dir / "radii.txt");
-    radii.precision(17);
-    for (long i = 0; i < nv; ++i) radii << diag * (0.002 + 0.018 * ((i * 7919) % 1000) / 1000.0) << "\n";
-    radii.close();
-    zone_args = "--radii " + quote(dir / "radii.txt");
-    check_zone = zone_args;
-  }
-  const std::string out = dir / "out.off";
-  const std::string simplify = quote(FEAPREP_EXE) + " simplify " + quote(in) + " ";
-  const RunResult r = run(simplify + quote(out) + " " + zone_args + " --volume-tol " + c.volume + " --json");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const auto summary = nlohmann::json::parse(r.out);
-  EXPECT_LT(summary["faces_out"].get<long>(), summary["faces_in"].get<long>());
-  EXPECT_LE(summary["max_zone_use"].get<double>(), 1.0 + 1e-9);
-  // the thin wall is where the self-intersection test has work to do: it must have fired
-  if (c.name == "thin_wavy_wall") {
-    EXPECT_GT(summary["rejected"]["intersection"].get<long>(), 0);
-  }
-
-  // the independent check
+// Every invariant of `out` (simplified from `in`), checked by the CGAL checker and TetGen;
+// `summary` is feaprep's own JSON summary of the run, which must agree with the checker.
+void expect_invariants(const std::string& in, const std::string& out, const std::string& check_zone,
+                       const std::string& volume, const nlohmann::json& summary) {
+  SCOPED_TRACE(out);
   const RunResult chk = run(quote(FEAPREP_CHECK) + " --original " + quote(in) + " --simplified " + quote(out) +
-                            " " + check_zone + " --volume-tol " + c.volume + " --single-precision");
+                            " " + check_zone + " --volume-tol " + volume + " --single-precision");
   ASSERT_NE(chk.exit_code, 2) << chk.err;
   const auto j = nlohmann::json::parse(chk.out);
   EXPECT_TRUE(j["closed"].get<bool>());
@@ -127,8 +99,57 @@ TEST_P(Invariants, HoldOnPart) {
   if (std::string(FEAPREP_TETGEN).size() > 0) {
     const RunResult t = run(quote(FEAPREP_TETGEN) + " -pQ " + quote(out));
     EXPECT_EQ(t.exit_code, 0) << "tetgen refused the output: " << t.out << t.err;
-    EXPECT_TRUE(fs::exists(dir / "out.1.ele"));
+    const fs::path ele = fs::path(out).replace_extension(".1.ele");
+    EXPECT_TRUE(fs::exists(ele)) << ele;
   }
+}
+
+// The zone arguments of a case for feaprep and for the checker (a radii file is written into
+// dir for the radii case).
+void zone_args_for(const PartCase& c, const std::string& in, const ScratchDir& dir, std::string* zone_args,
+                   std::string* check_zone) {
+  *zone_args = "--zone " + c.zone;
+  *check_zone = "--zone " + c.zone;
+  if (!c.radii) return;
+  // radii from 0.2% to 2% of the diagonal, varying along x: a per-vertex size map
+  const RunResult probe = run(quote(FEAPREP_CHECK) + " --original " + quote(in) + " --simplified " + quote(in) +
+                              " --zone 0");
+  ASSERT_EQ(probe.exit_code, 0) << probe.err;
+  const auto j = nlohmann::json::parse(probe.out);
+  const double diag = j["original_diagonal"];
+  const long nv = j["original_vertices"];
+  std::ofstream radii(dir / "radii.txt");
+  radii.precision(17);
+  for (long i = 0; i < nv; ++i) radii << diag * (0.002 + 0.018 * ((i * 7919) % 1000) / 1000.0) << "\n";
+  radii.close();
+  *zone_args = "--radii " + quote(dir / "radii.txt");
+  *check_zone = *zone_args;
+}
+
+class Invariants : public ::testing::TestWithParam<PartCase> {};
+
+TEST_P(Invariants, HoldOnPart) {
+  const PartCase& c = GetParam();
+  ScratchDir dir;
+  const std::string in = make_input(c, dir);
+  if (!fs::exists(in)) GTEST_SKIP() << in << " is not here (../shared/data absent)";
+
+  std::string zone_args, check_zone;
+  zone_args_for(c, in, dir, &zone_args, &check_zone);
+  if (HasFatalFailure()) return;
+  const std::string out = dir / "out.off";
+  const std::string simplify = quote(FEAPREP_EXE) + " simplify " + quote(in) + " ";
+  const RunResult r = run(simplify + quote(out) + " " + zone_args + " --volume-tol " + c.volume + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto summary = nlohmann::json::parse(r.out);
+  EXPECT_LT(summary["faces_out"].get<long>(), summary["faces_in"].get<long>());
+  EXPECT_LE(summary["max_zone_use"].get<double>(), 1.0 + 1e-9);
+  // the thin wall is where the self-intersection test has work to do: it must have fired
+  if (c.name == "thin_wavy_wall") {
+    EXPECT_GT(summary["rejected"]["intersection"].get<long>(), 0);
+  }
+
+  expect_invariants(in, out, check_zone, c.volume, summary);
 
   // deterministic: the same bytes again, with 1 and with 2 threads
   for (const char* threads : {"1", "2"}) {
@@ -138,6 +159,37 @@ TEST_P(Invariants, HoldOnPart) {
     ASSERT_EQ(r2.exit_code, 0) << r2.err;
     EXPECT_TRUE(slurp(out) == slurp(again)) << "output differs with --threads " << threads;
   }
+}
+
+// The OpenCL backend (issue 6): in double it gives the CPU backend's mesh byte for byte; the
+// float build may choose differently (every verdict confirmed in double on the host) but keeps
+// every invariant.
+TEST_P(Invariants, HoldWithOpenClInDoubleAndFloat) {
+  FEAPREP_NEED_OPENCL(FEAPREP_EXE);
+  const PartCase& c = GetParam();
+  ScratchDir dir;
+  const std::string in = make_input(c, dir);
+  if (!fs::exists(in)) GTEST_SKIP() << in << " is not here (../shared/data absent)";
+  std::string zone_args, check_zone;
+  zone_args_for(c, in, dir, &zone_args, &check_zone);
+  if (HasFatalFailure()) return;
+  const std::string simplify = quote(FEAPREP_EXE) + " simplify " + quote(in) + " " + zone_args + " --volume-tol " +
+                               c.volume + " --json ";
+  std::map<std::string, std::string> mesh;
+  for (const char* backend : {"cpu", "opencl --opencl-precision double", "opencl --opencl-precision float"}) {
+    const std::string out = dir / ("out" + std::to_string(mesh.size()) + ".off");
+    const RunResult r = run(simplify + "--backend " + backend + " " + quote(out));
+    ASSERT_EQ(r.exit_code, 0) << backend << ": " << r.err;
+    EXPECT_EQ(r.err, "") << backend << ": no fallback notice expected";
+    const auto summary = nlohmann::json::parse(r.out);
+    if (std::string(backend) != "cpu") {
+      EXPECT_EQ(summary["backend"], "opencl");
+      EXPECT_EQ(summary["backend_notice"], "");
+    }
+    if (std::string(backend).find("float") != std::string::npos) expect_invariants(in, out, check_zone, c.volume, summary);
+    mesh[backend] = slurp(out);
+  }
+  EXPECT_TRUE(mesh["cpu"] == mesh["opencl --opencl-precision double"]) << "OpenCL (double) differs from the CPU";
 }
 
 std::vector<PartCase> parts() {
