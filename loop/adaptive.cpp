@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <iostream>
 #include <memory>
 #include <set>
 #include <unordered_map>
@@ -318,7 +319,11 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
   part.tagged = tagged_original(st, part);
   part.units = "length " + st.length_unit + ", force " + st.force_unit + ", stress " + st.force_unit + "/" +
                st.length_unit + "^2";
-  auto backend = kernels::make_cpu_backend(st.solver.threads);
+  kernels::BackendRequest request = o.backend;
+  request.threads = st.solver.threads;
+  std::string notice;
+  auto backend = kernels::make_backend(request, &notice);
+  if (!notice.empty()) std::cerr << "feaprep: " << notice << "\n";
   RadiusFitOptions fit = o.fit;
   fit.r_min = r_min;
   fit.r_max = r_max;

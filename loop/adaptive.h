@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "kernels/backend.h"
 #include "loop/radii_fit.h"
 #include "loop/study.h"
 
@@ -42,6 +43,7 @@ struct LoopOptions {
   std::string qoi = "none";    // a quantity of interest that must settle too (study.h)
   double qoi_tol = 0.02;       //   its largest relative change between the last two iterations
   std::array<double, 3> qoi_point{0, 0, 0};
+  kernels::BackendRequest backend;  // the simplifier's backend (threads: the study's solver threads)
 };
 
 struct IterationRecord {

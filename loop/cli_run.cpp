@@ -20,6 +20,8 @@ struct RunArgs {
   int max_iterations = 0;
   bool quiet = false, resume = false, reference = false;
   std::string max_time, max_memory;  // "" = no limit
+  std::string backend = "cpu", precision = "auto";
+  int device = -1;
 };
 
 int run(const RunArgs& a) {
@@ -45,6 +47,9 @@ int run(const RunArgs& a) {
   o.radius_growth = st.loop.radius_growth;
   o.resume = a.resume;
   o.reference = a.reference;
+  o.backend.kind = a.backend;
+  o.backend.device = a.device;
+  o.backend.precision = a.precision;
   o.fit.smoothness = st.loop.smoothness;
   o.fit.damping = st.loop.damping;
   o.fit.huber = st.loop.huber;
@@ -122,6 +127,16 @@ std::function<int()> add_run_command(CLI::App& app) {
               "afterwards, also mesh and solve the original (un-simplified) surface with the final\n"
               "size map and report how much compliance and max von Mises differ");
   c->add_flag("--quiet", a->quiet, "print nothing on success");
+  c->add_option("--backend", a->backend,
+                "where the simplifier's kernels run: cpu, opencl, or auto (docs/opencl.md); without a\n"
+                "usable OpenCL device, opencl and auto fall back to cpu with a one-line notice")
+      ->check(CLI::IsMember({"cpu", "opencl", "auto"}))
+      ->capture_default_str();
+  c->add_option("--device", a->device, "OpenCL device number from `feaprep devices` (-1: the first GPU with fp64)")
+      ->capture_default_str();
+  c->add_option("--opencl-precision", a->precision, "OpenCL kernels in double, float or auto (double with fp64)")
+      ->check(CLI::IsMember({"auto", "double", "float"}))
+      ->capture_default_str();
   c->add_option("--max-time", a->max_time, "stop (exit 4) after this wall time: seconds, or with s, m or h (90, 15m, 2h)")
       ->check(limit_check("--max-time", parse_duration));
   c->add_option("--max-memory", a->max_memory, "stop (exit 4) when the resident memory exceeds this: bytes, or with K, M, G (4G)")

@@ -2,6 +2,7 @@
 // study whose target cannot be met stops at the iteration limit with a clear message.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
@@ -116,6 +117,37 @@ TEST(CliRun, RegionZonesSetTheFirstRadiiAndTheQuantityOfInterestMustSettle) {
   }
   EXPECT_EQ(i, beam.points.size());
   EXPECT_GT(small, 0);
+}
+
+// The loop with the simplifier's kernels on OpenCL (double): every iteration the same as with
+// the CPU backend (same surfaces, so the same meshes and answers).
+TEST(CliRun, TheOpenClBackendGivesTheSameIterations) {
+  const RunResult devices = run(quote(FEAPREP_EXE) + " devices --json");
+  ASSERT_EQ(devices.exit_code, 0);
+  if (nlohmann::json::parse(devices.out).empty()) {
+    if (std::getenv("FEAPREP_REQUIRE_OPENCL")) FAIL() << "no OpenCL device";
+    GTEST_SKIP() << "no OpenCL device";
+  }
+  ScratchDir d;
+  write_beam_study(d, "[loop]\ntarget_error = 0.2\nmax_iterations = 2\nzone = 0.05\n");
+  std::string report[2];
+  int i = 0;
+  for (const char* backend : {"cpu", "opencl"}) {
+    const std::string out = d / backend;
+    const RunResult r = run(quote(FEAPREP_EXE) + " run " + quote(d / "study.toml") + " -o " + quote(out) +
+                            " --quiet --backend " + backend);
+    ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.out << r.err;
+    EXPECT_EQ(r.err, "") << backend;
+    EXPECT_TRUE(slurp(out + "/iter_001_surface.vtp").size() > 0);
+    EXPECT_TRUE(slurp(d / "cpu/iter_001_surface.vtp") == slurp(out + "/iter_001_surface.vtp")) << backend;
+    auto j = nlohmann::json::parse(slurp(out + "/report.json"));
+    for (auto& it : j["iterations"]) {  // wall times differ
+      it.erase("time");
+      it["fit"].erase("seconds");
+    }
+    report[i++] = j["iterations"].dump();
+  }
+  EXPECT_EQ(report[0], report[1]);
 }
 
 // TetGen refusing a simplified surface: the loop shrinks the radii and simplifies again, and
