@@ -98,6 +98,11 @@ __kernel void whole(int n_cand, int chunk, __global const int* cand_n, __global 
   int i = get_global_id(0);
   if (i >= n_cand) return;
   int z0 = cand_zone[i], z1 = cand_zone[i + 1];
+#ifdef FEAPREP_BUILTIN_PREFETCH
+  /* the own zone of a candidate a few ahead: candidates come flattest first, so their zones
+   * lie all over the table */
+  if (i + 8 < n_cand) __builtin_prefetch(sphere + 4 * (size_t)zone_id[cand_zone[i + 8]]);
+#endif
   if (z1 - z0 > chunk) return; /* split: edges, zones, conclude */
   int n = cand_n[i], open = cand_open[i];
   real3 ring[FEAPREP_MAX_VALENCE];

@@ -160,6 +160,12 @@ class CpuBackend final : public Backend {
     // Each candidate is independent (independent set) and writes only its own results, so
     // they do not depend on the thread count.
     parallel_for(count, threads_, chunk, [&](long t) {
+      // a candidate's own zone (its first) sits at its vertex id, far from the last one's in
+      // the zone table (candidates come flattest first): fetch it a few candidates ahead
+      if (t + 4 < count) {
+        const CandidateRow& ahead = rows[items[t + 4].first];
+        __builtin_prefetch(zones.sphere + 4 * static_cast<size_t>(ahead.zone_id[ahead.zone_begin[items[t + 4].second]]));
+      }
       const CandidateRow& row = rows[items[t].first];
       RowResult& out = (*results)[items[t].first];
       const int c = items[t].second, n = row.valence;

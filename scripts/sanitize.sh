@@ -30,10 +30,13 @@ build() {  # dir sanitizers
 
 supp="$here/tests/sanitizers"
 asan_exclude="^$"   # nothing
-tsan_exclude="^$"
+# Under TSan the OpenCL backend cannot start: PoCL maps libopenblas a second time, and TSan then
+# refuses the called_from_lib suppression that CHOLMOD's OpenBLAS needs (it matches two
+# libraries). PoCL is not instrumented anyway; ASan runs the OpenCL tests.
+tsan_exclude="OpenCl"
 if [ "$which" = ci ]; then
   asan_exclude='LoopExamples\.|CliRun\.(TetGenRefusals|ImpossibleTarget)'
-  tsan_exclude='Estimator\.(AdaptedMeshes|EffectivityP2)|Solver\.(PlateWithHole|CantileverConverges)'
+  tsan_exclude='OpenCl|Estimator\.(AdaptedMeshes|EffectivityP2)|Solver\.(PlateWithHole|CantileverConverges)'
 fi
 if [ "$which" = address ] || [ "$which" = all ] || [ "$which" = ci ]; then
   build "$here/build-asan" address,undefined
