@@ -8,7 +8,7 @@
  * has valence cand_n[i], its position at pos[3 i], its ring at ring[cand_ring[i]] (3 n
  * values) and its zones zone_id[cand_zone[i] .. cand_zone[i + 1]).
  *
- * A candidate with few zones (at most `chunk`: nearly all of an early pass) is one
+ * A candidate with few zones (at most `whole_zones`: nearly all of an early pass) is one
  * work-item of `whole`, which does all of it. A candidate with more (late passes: a few
  * candidates with thousands of zones each) is split across work-items as in paper 5.5:
  *   edges                  one work-item per candidate: master values, the 4 sharpest edges,
@@ -86,8 +86,8 @@ FP_FN int test_zones(int n, int open, const fp_tri* tri, int j, int z0, int z1, 
   return 1;
 }
 
-/* A candidate with at most `chunk` zones, whole: the CPU backend's evaluate_candidate. */
-__kernel void whole(int n_cand, int chunk, __global const int* cand_n, __global const uchar* cand_open,
+/* A candidate with at most `whole_zones` zones, whole: the CPU backend's evaluate_candidate. */
+__kernel void whole(int n_cand, int whole_zones, __global const int* cand_n, __global const uchar* cand_open,
                     __global const uint* cand_allowed, __global const int* cand_ring,
                     __global const int* cand_zone, __global const real_in* pos,
                     __global const real_in* ring_all, real_in cos_max, real_in min_area_ratio,
@@ -103,7 +103,7 @@ __kernel void whole(int n_cand, int chunk, __global const int* cand_n, __global 
    * lie all over the table */
   if (i + 8 < n_cand) __builtin_prefetch(sphere + 4 * (size_t)zone_id[cand_zone[i + 8]]);
 #endif
-  if (z1 - z0 > chunk) return; /* split: edges, zones, conclude */
+  if (z1 - z0 > whole_zones) return; /* split: edges, zones, conclude */
   int n = cand_n[i], open = cand_open[i];
   real3 ring[FEAPREP_MAX_VALENCE];
   load_ring(n, ring_all + cand_ring[i], ring);

@@ -69,6 +69,12 @@ if(FEAPREP_CLANG)
              COMMAND ${FEAPREP_CLANG} -x cl -cl-std=CL1.2 -Xclang -finclude-default-header -fsyntax-only
                      -Werror ${_flag} -I${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/kernels/collapse_math_probe.cl)
     set_tests_properties(collapse_math_is_opencl_c.${_precision} PROPERTIES LABELS unit)
+    # the OpenCL backend's program as the host builds it: collapse_math.h, then candidates.cl
+    add_test(NAME candidates_cl_is_opencl_c.${_precision}
+             COMMAND ${FEAPREP_CLANG} -x cl -cl-std=CL1.2 -Xclang -finclude-default-header -fsyntax-only
+                     -Werror ${_flag} -include ${PROJECT_SOURCE_DIR}/kernels/collapse_math.h
+                     ${PROJECT_SOURCE_DIR}/kernels/candidates.cl)
+    set_tests_properties(candidates_cl_is_opencl_c.${_precision} PROPERTIES LABELS unit)
   endforeach()
 else()
   message(WARNING "clang not found: the OpenCL C check of kernels/collapse_math.h is not run")
