@@ -48,6 +48,11 @@ std::string cl_error_text(const cl::Error& e) { return std::string(e.what()) + "
 // Every device of every platform, in one numbering. Throws cl::Error from the ICD loader
 // (CL_PLATFORM_NOT_FOUND_KHR, -1001, when no platform is installed).
 std::vector<std::pair<cl::Platform, cl::Device>> all_devices() {
+  // PoCL reads its settings from the environment when the platform starts. Its worker threads
+  // pinned to the cores (POCL_AFFINITY=1) ran the kernels of the large part in 0.59-0.62 s
+  // instead of 0.71-0.72 s (2 cores); a user's own setting is kept.
+  static const bool pocl_defaults = [] { return setenv("POCL_AFFINITY", "1", 0) == 0; }();
+  (void)pocl_defaults;
   std::vector<cl::Platform> platforms;
   cl::Platform::get(&platforms);
   std::vector<std::pair<cl::Platform, cl::Device>> out;
