@@ -146,14 +146,17 @@ class Mapper {
     } catch (const cl::Error&) {
     }
   }
-  // Fits b to count Ts and maps them (count 0 maps one, never used).
+  // Fits b to count Ts and maps them (count 0 maps one, never used). The maps are queued
+  // without waiting; wait() once before the first use (one round trip instead of a dozen: a
+  // small pass is dominated by them).
   template <class T>
   T* map(Buffer& b, size_t count) {
     b.fit<T>(ctx_, count, limit_);
-    void* p = q_.enqueueMapBuffer(b.buf, CL_TRUE, flags_, 0, std::max<size_t>(1, count) * sizeof(T));
+    void* p = q_.enqueueMapBuffer(b.buf, CL_FALSE, flags_, 0, std::max<size_t>(1, count) * sizeof(T));
     mapped_.emplace_back(b.buf, p);
     return static_cast<T*>(p);
   }
+  void wait() { q_.finish(); }
   void unmap_all() {
     for (auto& [buf, p] : mapped_) q_.enqueueUnmapMemObject(buf, p);
     mapped_.clear();
@@ -325,6 +328,7 @@ class OpenClBackend final : public Backend {
     int* split = in.map<int>(b_split_, n_split);
     int* item_cand = in.map<int>(b_item_cand_, n_items);
     int* item_zone = in.map<int>(b_item_zone_, n_items);
+    in.wait();
     parallel_for(n_parts, threads_, 1, [&](long p) {
       const Part& part = first[p];
       const CandidateRow& row = rows[part.row];
@@ -393,6 +397,7 @@ class OpenClBackend final : public Backend {
     const cl_uchar* zones_ok = out.map<cl_uchar>(b_zones_ok_, FEAPREP_EDGES_TRIED * n);
     const int* chosen = out.map<int>(b_chosen_, n);
     const int* zone_face = out.map<int>(b_zone_face_, zone_total);
+    out.wait();
     parallel_for(n_parts, threads_, 1, [&](long p) {
       const Part& part = first[p];
       const CandidateRow& row = rows[part.row];
