@@ -43,7 +43,11 @@ if [ "$which" = address ] || [ "$which" = all ] || [ "$which" = ci ]; then
   export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1"
   export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$supp/ubsan.supp"
-  (cd "$here/build-asan" && ctest --output-on-failure -j"$jobs" -E "$asan_exclude")
+  (cd "$here/build-asan" && ctest --output-on-failure -j"$jobs" -E "$asan_exclude|OpenCl")
+  # The OpenCL tests without leak detection: LeakSanitizer's exit-time stop-the-world crashed on
+  # one of PoCL's worker threads ("Tracer caught signal 11"); the rest of ASan and UBSan stay on.
+  (cd "$here/build-asan" && ASAN_OPTIONS="$ASAN_OPTIONS:detect_leaks=0" \
+    ctest --output-on-failure -j"$jobs" -R "OpenCl" -E "$asan_exclude")
 fi
 if [ "$which" = thread ] || [ "$which" = all ] || [ "$which" = ci ]; then
   build "$here/build-tsan" thread
