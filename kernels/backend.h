@@ -43,6 +43,9 @@ struct BackendRequest {
                                    // device has cl_khr_fp64, float otherwise
 };
 
+// Throws std::invalid_argument for a kind or precision outside those listed above.
+void check_request(const BackendRequest& request);
+
 // The backend asked for. When OpenCL is asked for (or auto) but there is no platform, no
 // device, the program does not build, or double is asked of a device without it, this returns
 // the CPU backend and *notice says why in one line; otherwise *notice is left empty.

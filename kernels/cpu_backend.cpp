@@ -1,6 +1,7 @@
 // cpu_backend.cpp: the CPU reference backend. The loops here are the host-side twins of the
 // __kernel wrappers: load a candidate into private arrays, call collapse_math.h, store.
 #include <algorithm>
+#include <stdexcept>
 #include <utility>
 
 #include "common/parallel_for.h"
@@ -184,6 +185,13 @@ class CpuBackend final : public Backend {
 };
 
 }  // namespace
+
+void check_request(const BackendRequest& req) {
+  if (req.kind != "cpu" && req.kind != "opencl" && req.kind != "auto")
+    throw std::invalid_argument("backend '" + req.kind + "': expected cpu, opencl or auto");
+  if (req.precision != "auto" && req.precision != "double" && req.precision != "float")
+    throw std::invalid_argument("precision '" + req.precision + "': expected auto, double or float");
+}
 
 std::unique_ptr<Backend> make_cpu_backend(int threads) {
   return std::make_unique<CpuBackend>(threads);

@@ -173,7 +173,7 @@ class Mapper {
 class OpenClBackend final : public Backend {
  public:
   OpenClBackend(const cl::Device& device, int threads, bool fp64, const std::string& extra_options)
-      : device_(device), cpu_(make_cpu_backend(threads)), fp64_(fp64) {
+      : cpu_(make_cpu_backend(threads)), fp64_(fp64) {
     name_ = trim(device.getInfo<CL_DEVICE_NAME>());
     threads_ = cpu_->threads_used();
     limit_ = std::min<size_t>(device.getInfo<CL_DEVICE_MAX_MEM_ALLOC_SIZE>(), buffer_limit_from_env());
@@ -442,7 +442,6 @@ class OpenClBackend final : public Backend {
     queue_.enqueueNDRangeKernel(k, cl::NullRange, global_for(items), cl::NDRange(kGroup));
   }
 
-  cl::Device device_;
   std::unique_ptr<Backend> cpu_;  // the fallback
   std::string name_, notice_;
   bool fp64_ = true;  // double build; false: the float build, confirmed on the host
@@ -497,11 +496,8 @@ std::vector<OpenClDevice> list_opencl_devices(std::string* why) {
 
 std::unique_ptr<Backend> make_backend(const BackendRequest& req, std::string* notice) {
   notice->clear();
+  check_request(req);
   if (req.kind == "cpu") return make_cpu_backend(req.threads);
-  if (req.kind != "opencl" && req.kind != "auto")
-    throw std::invalid_argument("backend '" + req.kind + "': expected cpu, opencl or auto");
-  if (req.precision != "auto" && req.precision != "double" && req.precision != "float")
-    throw std::invalid_argument("precision '" + req.precision + "': expected auto, double or float");
   auto fallback = [&](const std::string& why) {
     *notice = "OpenCL backend not available (" + why + "); using the CPU backend";
     return make_cpu_backend(req.threads);

@@ -2,13 +2,13 @@
 // study whose target cannot be met stops at the iteration limit with a clear message.
 #include <gtest/gtest.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
 #include <nlohmann/json.hpp>
 
 #include "tests/fea/fea_parts.h"
+#include "tests/support/opencl.h"
 #include "tests/support/run.h"
 
 namespace feaprep::test {
@@ -122,12 +122,7 @@ TEST(CliRun, RegionZonesSetTheFirstRadiiAndTheQuantityOfInterestMustSettle) {
 // The loop with the simplifier's kernels on OpenCL (double): every iteration the same as with
 // the CPU backend (same surfaces, so the same meshes and answers).
 TEST(CliRun, TheOpenClBackendGivesTheSameIterations) {
-  const RunResult devices = run(quote(FEAPREP_EXE) + " devices --json");
-  ASSERT_EQ(devices.exit_code, 0);
-  if (nlohmann::json::parse(devices.out).empty()) {
-    if (std::getenv("FEAPREP_REQUIRE_OPENCL")) FAIL() << "no OpenCL device";
-    GTEST_SKIP() << "no OpenCL device";
-  }
+  FEAPREP_NEED_OPENCL(FEAPREP_EXE);
   ScratchDir d;
   write_beam_study(d, "[loop]\ntarget_error = 0.2\nmax_iterations = 2\nzone = 0.05\n");
   std::string report[2];

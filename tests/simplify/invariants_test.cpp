@@ -126,17 +126,25 @@ void zone_args_for(const PartCase& c, const std::string& in, const ScratchDir& d
   *check_zone = *zone_args;
 }
 
-class Invariants : public ::testing::TestWithParam<PartCase> {};
+class Invariants : public ::testing::TestWithParam<PartCase> {
+ protected:
+  // The case's input (drawn into dir_ when it is drawn) and its zone arguments; skips when the
+  // part is not here. Callers return when IsSkipped() or HasFatalFailure().
+  void prepare() {
+    in_ = make_input(GetParam(), dir_);
+    if (!fs::exists(in_)) GTEST_SKIP() << in_ << " is not here (../shared/data absent)";
+    zone_args_for(GetParam(), in_, dir_, &zone_args_, &check_zone_);
+  }
+  ScratchDir dir_;
+  std::string in_, zone_args_, check_zone_;
+};
 
 TEST_P(Invariants, HoldOnPart) {
+  prepare();
+  if (IsSkipped() || HasFatalFailure()) return;
   const PartCase& c = GetParam();
-  ScratchDir dir;
-  const std::string in = make_input(c, dir);
-  if (!fs::exists(in)) GTEST_SKIP() << in << " is not here (../shared/data absent)";
-
-  std::string zone_args, check_zone;
-  zone_args_for(c, in, dir, &zone_args, &check_zone);
-  if (HasFatalFailure()) return;
+  const ScratchDir& dir = dir_;
+  const std::string &in = in_, &zone_args = zone_args_, &check_zone = check_zone_;
   const std::string out = dir / "out.off";
   const std::string simplify = quote(FEAPREP_EXE) + " simplify " + quote(in) + " ";
   const RunResult r = run(simplify + quote(out) + " " + zone_args + " --volume-tol " + c.volume + " --json");
@@ -166,13 +174,11 @@ TEST_P(Invariants, HoldOnPart) {
 // every invariant.
 TEST_P(Invariants, HoldWithOpenClInDoubleAndFloat) {
   FEAPREP_NEED_OPENCL(FEAPREP_EXE);
+  prepare();
+  if (IsSkipped() || HasFatalFailure()) return;
   const PartCase& c = GetParam();
-  ScratchDir dir;
-  const std::string in = make_input(c, dir);
-  if (!fs::exists(in)) GTEST_SKIP() << in << " is not here (../shared/data absent)";
-  std::string zone_args, check_zone;
-  zone_args_for(c, in, dir, &zone_args, &check_zone);
-  if (HasFatalFailure()) return;
+  const ScratchDir& dir = dir_;
+  const std::string &in = in_, &zone_args = zone_args_, &check_zone = check_zone_;
   const std::string simplify = quote(FEAPREP_EXE) + " simplify " + quote(in) + " " + zone_args + " --volume-tol " +
                                c.volume + " --json ";
   std::map<std::string, std::string> mesh;

@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "support/run.h"
+#include "run.h"  // same folder: included as support/ or tests/support/
 
 namespace feaprep::test {
 
