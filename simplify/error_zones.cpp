@@ -5,20 +5,21 @@
 #include <cmath>
 
 #include "common/counting_sort.h"
+#include "common/parallel_for.h"
 #include "kernels/collapse_math.h"
 
 namespace feaprep {
 
-void ErrorZones::init(const Surface& s, const std::vector<double>& radii) {
-  const size_t n = s.mesh.n_vertices();
-  sphere.assign(4 * n, 0.0);
+void ErrorZones::init(const Surface& s, const std::vector<double>& radii, int threads) {
+  const long n = static_cast<long>(s.mesh.n_vertices());
+  sphere.resize(4 * n);
   face.assign(n, -1);
-  for (auto v : s.mesh.vertices()) {
-    const size_t z = v.idx();
+  parallel_for(n, threads, 16384, [&](long z) {
+    const Mesh::VertexHandle v(static_cast<int>(z));
     const auto& p = s.mesh.point(v);
     for (int c = 0; c < 3; ++c) sphere[4 * z + c] = p[c];
-    sphere[4 * z + 3] = radii[s.mesh.property(s.original_vertex, v)];
-  }
+    sphere[4 * z + 3] = s.mesh.status(v).deleted() ? 0.0 : radii[s.mesh.property(s.original_vertex, v)];
+  });
 }
 
 void ErrorZones::index_by_face(long n_faces, int threads) {
@@ -49,21 +50,28 @@ void ErrorZones::index_faces(const std::vector<int>& faces, long n_faces, int th
                          [&](long at, long z) { items[at] = static_cast<int>(z); }, &start, &next_scratch);
 }
 
-double max_zone_use(const Mesh& m, const ErrorZones& zones) {
-  double worst = 0;
-  for (size_t z = 0; z < zones.face.size(); ++z) {
-    if (zones.face[z] < 0) continue;
-    real3 t[3];
-    int k = 0;
-    for (auto v : m.fv_range(Mesh::FaceHandle(zones.face[z]))) {
-      const auto& p = m.point(v);
-      t[k++] = v_make(p[0], p[1], p[2]);
+double max_zone_use(const Mesh& m, const ErrorZones& zones, int threads) {
+  // a maximum: the same for any split into parts
+  const long n = static_cast<long>(zones.face.size());
+  const int parts = static_cast<int>(std::clamp<long>(n / 65536, 1, 4L * std::max(threads, 1)));
+  std::vector<double> part_worst(parts, 0.0);
+  parallel_for(parts, threads, 1, [&](long part) {
+    double worst = 0;
+    for (long z = n * part / parts; z < n * (part + 1) / parts; ++z) {
+      if (zones.face[z] < 0) continue;
+      real3 t[3];
+      int k = 0;
+      for (auto v : m.fv_range(Mesh::FaceHandle(zones.face[z]))) {
+        const auto& p = m.point(v);
+        t[k++] = v_make(p[0], p[1], p[2]);
+      }
+      const auto c = zones.center(static_cast<int>(z));
+      const double d2 = fp_point_triangle_dist2(v_make(c[0], c[1], c[2]), t[0], t[1], t[2]);
+      worst = std::max(worst, std::sqrt(d2) / zones.radius(static_cast<int>(z)));
     }
-    const auto c = zones.center(static_cast<int>(z));
-    const double d2 = fp_point_triangle_dist2(v_make(c[0], c[1], c[2]), t[0], t[1], t[2]);
-    worst = std::max(worst, std::sqrt(d2) / zones.radius(static_cast<int>(z)));
-  }
-  return worst;
+    part_worst[part] = worst;
+  });
+  return *std::max_element(part_worst.begin(), part_worst.end());
 }
 
 }  // namespace feaprep

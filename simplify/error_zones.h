@@ -32,7 +32,7 @@ struct ErrorZones {
   std::vector<std::vector<int>> next_scratch;  // the indexes' counting sort
   bool compact = false;
 
-  void init(const Surface& s, const std::vector<double>& radii);
+  void init(const Surface& s, const std::vector<double>& radii, int threads);
   void index_by_face(long n_faces, int threads);                     // every face
   void index_faces(const std::vector<int>& faces, long n_faces, int threads);  // these faces only
   int zones_on(int f, const int** first) const {
@@ -45,6 +45,6 @@ struct ErrorZones {
 };
 
 // Largest (distance from a zone's center to its assigned face) / radius, over active zones.
-double max_zone_use(const Mesh& m, const ErrorZones& zones);
+double max_zone_use(const Mesh& m, const ErrorZones& zones, int threads);
 
 }  // namespace feaprep

@@ -38,4 +38,9 @@ struct Surface {
   Surface& operator=(const Surface&) = delete;
 };
 
+// Drops the deleted elements of s->mesh, keeping the live ones in their order with their
+// properties (compact_surface.cpp; far faster than Mesh::garbage_collection after a
+// simplification has deleted nearly everything). Handles into the old mesh become invalid.
+void compact_surface(Surface* s);
+
 }  // namespace feaprep

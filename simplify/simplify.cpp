@@ -88,15 +88,28 @@ std::vector<double> read_radii_file(const std::string& path) {
 
 namespace {
 
-double enclosed_volume(const Mesh& m) {
+// Enclosed volume by the divergence theorem, sum over faces of a . (b x c) / 6. Summed in a
+// fixed number of parts (whatever the thread count), so the rounding, and with it the volume
+// budget, is the same on any machine.
+double enclosed_volume(const Mesh& m, int threads) {
+  constexpr int kParts = 8;
+  const long n = static_cast<long>(m.n_faces());
+  double part_v6[kParts] = {};
+  parallel_for(kParts, n < 65536 ? 1 : threads, 1, [&](long part) {
+    double v6 = 0;
+    for (long i = n * part / kParts; i < n * (part + 1) / kParts; ++i) {
+      const Mesh::FaceHandle f(static_cast<int>(i));
+      if (m.status(f).deleted()) continue;
+      auto it = m.cfv_begin(f);
+      const auto& a = m.point(*it);
+      const auto& b = m.point(*++it);
+      const auto& c = m.point(*++it);
+      v6 += a | (b % c);
+    }
+    part_v6[part] = v6;
+  });
   double v6 = 0;
-  for (auto f : m.faces()) {
-    auto it = m.cfv_begin(f);
-    const auto& a = m.point(*it);
-    const auto& b = m.point(*++it);
-    const auto& c = m.point(*++it);
-    v6 += a | (b % c);
-  }
+  for (double p : part_v6) v6 += p;
   return v6 / 6;
 }
 
@@ -121,7 +134,7 @@ SimplifySummary simplify(Surface* s, const std::vector<double>& radii, const Sim
   PassState st;
   st.s = s;
   st.threads = resolve_threads(options.threads);
-  st.zones.init(*s, radii);
+  st.zones.init(*s, radii, st.threads);
   st.table.sphere = st.zones.sphere.data();
   st.table.count = static_cast<long>(st.zones.sphere.size() / 4);
   backend->start_run(st.table);
@@ -137,7 +150,7 @@ SimplifySummary simplify(Surface* s, const std::vector<double>& radii, const Sim
   }
   const OpenMesh::Vec3d ext = hi - lo;
   st.eps = 1e-9 * ext.norm();
-  sum.volume_in = enclosed_volume(m);
+  sum.volume_in = enclosed_volume(m, st.threads);
   sum.volume_ref = options.volume_ref_bbox ? ext[0] * ext[1] * ext[2] : std::fabs(sum.volume_in);
   st.volume.budget = options.volume_tol * sum.volume_ref;
   sum.volume_budget = st.volume.budget;
@@ -190,11 +203,11 @@ SimplifySummary simplify(Surface* s, const std::vector<double>& radii, const Sim
   sum.backend = backend->name();
   sum.device = backend->device();
   sum.backend_notice = backend->notice();
-  sum.max_zone_use = max_zone_use(m, st.zones);
-  m.garbage_collection();
+  sum.max_zone_use = max_zone_use(m, st.zones, st.threads);
+  compact_surface(s);
   sum.faces_out = static_cast<long>(m.n_faces());
   sum.vertices_out = static_cast<long>(m.n_vertices());
-  sum.volume_out = enclosed_volume(m);
+  sum.volume_out = enclosed_volume(m, st.threads);
   sum.volume_change = sum.volume_out - sum.volume_in;
   sum.t_total = std::chrono::duration<double>(Clock::now() - t_start).count();
   return sum;

@@ -14,9 +14,6 @@ if(NOT TARGET OpenMeshCore)
   # CGAL ships a FindOpenMesh.cmake that shadows OpenMesh's own config (FIELD-NOTES.md).
   find_package(OpenMesh REQUIRED NO_MODULE)
 endif()
-if(NOT TARGET OpenMP::OpenMP_CXX)
-  find_package(OpenMP REQUIRED)
-endif()
 
 add_executable(bench_simplify bench_simplify.cpp peers.cpp)
 target_include_directories(bench_simplify PRIVATE
@@ -31,8 +28,7 @@ target_link_libraries(bench_simplify PRIVATE
   meshoptimizer::meshoptimizer
   OpenMeshCore OpenMeshTools
   VTK::FiltersCore VTK::CommonDataModel VTK::CommonCore
-  CGAL::CGAL
-  OpenMP::OpenMP_CXX)
+  CGAL::CGAL)
 
 # bench_solve: our P2 solve against CalculiX on the same mesh (run_solve_bench.py drives it).
 add_executable(bench_solve bench_solve.cpp)

@@ -10,6 +10,8 @@
 
 #include <meshoptimizer.h>
 
+#include "common/parallel_for.h"
+
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Tools/Decimater/DecimaterT.hh>
 #include <OpenMesh/Tools/Decimater/ModHausdorffT.hh>
@@ -321,16 +323,28 @@ ZoneCount count_outside_zone(const TriangleSoup& original, const TriangleSoup& r
     (void)tree.squared_distance(K::Point_3(p[0], p[1], p[2]));
   }
 
+  // In parts on our own threads (common/parallel_for.h), not OpenMP: libgomp's idle workers
+  // spin after a parallel loop, and on a 2-core machine they took the second core from the
+  // next timed run (fandisk's gather with 2 threads was 2.5x slower than with 1).
   const double zone2 = zone * zone;
+  const long n = static_cast<long>(ids.size());
+  const int threads = resolve_threads(0);
+  const long parts = std::min<long>(n, 8L * threads);
+  std::vector<long> part_outside(parts, 0);
+  std::vector<double> part_max(parts, 0.0);
+  parallel_for(parts, threads, 1, [&](long k) {
+    for (long j = n * k / parts; j < n * (k + 1) / parts; ++j) {
+      const auto& p = original.points[ids[static_cast<std::size_t>(j)]];
+      const double d2 = tree.squared_distance(K::Point_3(p[0], p[1], p[2]));
+      if (d2 > zone2) ++part_outside[k];
+      part_max[k] = std::max(part_max[k], d2);
+    }
+  });
   long outside = 0;
   double max_d2 = 0;
-  const long n = static_cast<long>(ids.size());
-#pragma omp parallel for schedule(static) reduction(+ : outside) reduction(max : max_d2)
-  for (long j = 0; j < n; ++j) {
-    const auto& p = original.points[ids[static_cast<std::size_t>(j)]];
-    const double d2 = tree.squared_distance(K::Point_3(p[0], p[1], p[2]));
-    if (d2 > zone2) ++outside;
-    max_d2 = std::max(max_d2, d2);
+  for (long k = 0; k < parts; ++k) {
+    outside += part_outside[k];
+    max_d2 = std::max(max_d2, part_max[k]);
   }
   z.outside = outside;
   z.max_distance = std::sqrt(max_d2);

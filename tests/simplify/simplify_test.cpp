@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <algorithm>
+#include <array>
+#include <map>
 #include <set>
 
 #include "common/error.h"
@@ -266,6 +269,59 @@ TEST(Simplify, InvalidOptionsNameTheField) {
   EXPECT_THROW(resolve_radii(o, 3, 1.0), Error);
   o.radii = {1, -2, 3};
   EXPECT_THROW(resolve_radii(o, 3, 1.0), Error);
+}
+
+// compact_surface against OpenMesh's garbage_collection on a surface with holes in its arrays:
+// the same faces (by original vertex ids) with the same original face and region, and the
+// survivors in their old order.
+TEST(Simplify, CompactSurfaceKeepsTheLiveElementsAndTheirProperties) {
+  SimplifyOptions o;
+  Loaded l;
+  load(part("tests/data/parts/fandisk.obj"), o, &l);
+  Mesh& m = l.s.mesh;
+  for (auto f : m.faces()) m.property(l.s.region, f) = f.idx() % 3;  // some regions to carry
+  int collapsed = 0;
+  for (auto h : m.halfedges()) {
+    if (collapsed >= 500) break;
+    if (h.idx() % 7 == 0 && !m.status(h).deleted() && m.is_collapse_ok(h)) {
+      m.collapse(h);
+      ++collapsed;
+    }
+  }
+  ASSERT_EQ(collapsed, 500);
+  Surface gc;  // the reference: a full copy, garbage-collected by OpenMesh
+  gc.mesh = m;
+  gc.region_names = l.s.region_names;
+  gc.mesh.garbage_collection();
+  std::vector<int> live_before;
+  for (auto v : m.vertices()) live_before.push_back(m.property(l.s.original_vertex, v));
+
+  compact_surface(&l.s);
+  const Mesh& c = l.s.mesh;
+  ASSERT_EQ(c.n_vertices(), gc.mesh.n_vertices());
+  ASSERT_EQ(c.n_faces(), gc.mesh.n_faces());
+  EXPECT_EQ(c.n_edges(), gc.mesh.n_edges());
+  std::vector<int> live_after;
+  for (auto v : c.vertices()) {
+    EXPECT_FALSE(c.status(v).deleted());
+    live_after.push_back(c.property(l.s.original_vertex, v));
+  }
+  EXPECT_EQ(live_after, live_before);  // order kept
+  auto faces = [](const Surface& s) {
+    std::map<std::array<int, 3>, std::pair<int, int>> out;
+    for (auto f : s.mesh.faces()) {
+      std::array<int, 3> id;
+      int k = 0;
+      for (auto v : s.mesh.fv_range(f)) id[k++] = s.mesh.property(s.original_vertex, v);
+      std::rotate(id.begin(), std::min_element(id.begin(), id.end()), id.end());  // orientation kept
+      out[id] = {s.mesh.property(s.original_face, f), s.mesh.property(s.region, f)};
+    }
+    return out;
+  };
+  EXPECT_EQ(faces(l.s), faces(gc));
+  // and the compacted mesh is a working one: a closed manifold with consistent orientation
+  for (auto e : c.edges()) EXPECT_FALSE(c.is_boundary(e));
+  for (auto v : c.vertices()) EXPECT_TRUE(c.is_manifold(v));
 }
 
 }  // namespace
