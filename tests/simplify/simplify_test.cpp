@@ -271,6 +271,68 @@ TEST(Simplify, InvalidOptionsNameTheField) {
   EXPECT_THROW(resolve_radii(o, 3, 1.0), Error);
 }
 
+// collapse_halfedge against OpenMesh's Mesh::collapse: the same collapses on two copies leave
+// every connectivity array and status flag the same, on a closed part and on an open one
+// (boundary vertices and boundary half-edges collapsed too).
+void expect_same_connectivity(const Mesh& a, const Mesh& b) {
+  ASSERT_EQ(a.n_halfedges(), b.n_halfedges());
+  for (auto h : a.all_halfedges()) {
+    const Mesh::HalfedgeHandle g(h.idx());
+    ASSERT_EQ(a.next_halfedge_handle(h), b.next_halfedge_handle(g)) << "half-edge " << h.idx();
+    ASSERT_EQ(a.prev_halfedge_handle(h), b.prev_halfedge_handle(g)) << "half-edge " << h.idx();
+    ASSERT_EQ(a.to_vertex_handle(h), b.to_vertex_handle(g)) << "half-edge " << h.idx();
+    ASSERT_EQ(a.face_handle(h), b.face_handle(g)) << "half-edge " << h.idx();
+    ASSERT_EQ(a.status(h).deleted(), b.status(g).deleted()) << "half-edge " << h.idx();
+  }
+  for (auto e : a.all_edges()) ASSERT_EQ(a.status(e).deleted(), b.status(Mesh::EdgeHandle(e.idx())).deleted());
+  for (auto v : a.all_vertices()) {
+    const Mesh::VertexHandle w(v.idx());
+    ASSERT_EQ(a.halfedge_handle(v), b.halfedge_handle(w)) << "vertex " << v.idx();
+    ASSERT_EQ(a.status(v).deleted(), b.status(w).deleted()) << "vertex " << v.idx();
+  }
+  for (auto f : a.all_faces()) {
+    const Mesh::FaceHandle g(f.idx());
+    ASSERT_EQ(a.halfedge_handle(f), b.halfedge_handle(g)) << "face " << f.idx();
+    ASSERT_EQ(a.status(f).deleted(), b.status(g).deleted()) << "face " << f.idx();
+  }
+}
+
+void collapse_both_ways(const std::string& path, bool boundary_too, int want) {
+  SimplifyOptions o;
+  Loaded ours, theirs;
+  load(path, o, &ours);
+  load(path, o, &theirs);
+  Mesh& a = ours.s.mesh;
+  Mesh& b = theirs.s.mesh;
+  int collapsed = 0, on_boundary = 0;
+  for (int round = 0; round < 4; ++round)
+    for (auto h : b.halfedges()) {
+      if (collapsed >= want) break;
+      if (h.idx() % 5 != round || b.status(h).deleted() || !b.is_collapse_ok(h)) continue;
+      const bool at_boundary = b.is_boundary(b.from_vertex_handle(h));
+      if (at_boundary && !boundary_too) continue;
+      on_boundary += at_boundary;
+      b.collapse(h);
+      collapse_halfedge(a, Mesh::HalfedgeHandle(h.idx()));
+      ++collapsed;
+    }
+  ASSERT_EQ(collapsed, want);
+  if (boundary_too) {
+    EXPECT_GT(on_boundary, 10);
+  }
+  expect_same_connectivity(a, b);
+}
+
+TEST(CollapseHalfedge, MatchesOpenMeshOnAClosedPart) {
+  collapse_both_ways(part("tests/data/parts/fandisk.obj"), false, 3000);
+}
+
+TEST(CollapseHalfedge, MatchesOpenMeshOnAnOpenSurface) {
+  test::ScratchDir d;
+  test::bumpy_square(30, 0.1).write_off(d / "sq.off");
+  collapse_both_ways(d / "sq.off", true, 600);
+}
+
 // compact_surface against OpenMesh's garbage_collection on a surface with holes in its arrays:
 // the same faces (by original vertex ids) with the same original face and region, and the
 // survivors in their old order.
