@@ -24,7 +24,7 @@ void apply_collapse(PassState* st, ApplyScope* scope, const Candidate& c, const 
   Vec3 u[FEAPREP_MAX_VALENCE];
   if (st->grid_ready)
     for (int k = 0; k < c.n; ++k) u[k] = m.point(m.to_vertex_handle(h[k]));
-  collapse_halfedge(m, h[j]);
+  collapse_halfedge(m, h[j], st->closed);
   ++scope->vertices_removed;
   if (st->grid_ready)
     for (int k = 0; k < nf; ++k)

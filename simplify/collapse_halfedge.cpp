@@ -18,7 +18,8 @@ namespace {
 using HH = Mesh::HalfedgeHandle;
 
 // d's outgoing half-edge is a boundary one when d is on a boundary (OpenMesh's invariant,
-// which its boundary tests rely on). On a manifold vertex there is at most one.
+// which its boundary tests rely on). On a manifold vertex there is at most one; on a closed
+// surface there is none, and the walk around d (cache misses on its ring) is skipped.
 void adjust_outgoing(Mesh& m, Mesh::VertexHandle d) {
   const HH start = m.halfedge_handle(d);
   if (!start.is_valid()) return;
@@ -33,7 +34,7 @@ void adjust_outgoing(Mesh& m, Mesh::VertexHandle d) {
 }
 
 // Removes the edge h and its from-vertex (PolyConnectivity::collapse_edge).
-void collapse_edge(Mesh& m, HH h) {
+void collapse_edge(Mesh& m, HH h, bool closed) {
   const HH hn = m.next_halfedge_handle(h), hp = m.prev_halfedge_handle(h);
   const HH o = m.opposite_halfedge_handle(h);
   const HH on = m.next_halfedge_handle(o), op = m.prev_halfedge_handle(o);
@@ -52,7 +53,7 @@ void collapse_edge(Mesh& m, HH h) {
   if (fh.is_valid()) m.set_halfedge_handle(fh, hn);
   if (fo.is_valid()) m.set_halfedge_handle(fo, on);
   if (m.halfedge_handle(d) == o) m.set_halfedge_handle(d, hn);
-  adjust_outgoing(m, d);
+  if (!closed) adjust_outgoing(m, d);
   m.set_isolated(v);
   m.status(m.edge_handle(h)).set_deleted(true);
   m.status(v).set_deleted(true);
@@ -62,7 +63,7 @@ void collapse_edge(Mesh& m, HH h) {
 
 // Removes the face of the two-half-edge loop h0 -> h1 -> h0 and the edge of h0, keeping h1's
 // edge (PolyConnectivity::collapse_loop).
-void collapse_loop(Mesh& m, HH h0) {
+void collapse_loop(Mesh& m, HH h0, bool closed) {
   const HH h1 = m.next_halfedge_handle(h0);
   const HH o0 = m.opposite_halfedge_handle(h0), o1 = m.opposite_halfedge_handle(h1);
   const Mesh::VertexHandle v0 = m.to_vertex_handle(h0), v1 = m.to_vertex_handle(h1);
@@ -72,9 +73,9 @@ void collapse_loop(Mesh& m, HH h0) {
   m.set_next_halfedge_handle(m.prev_halfedge_handle(o0), h1);
   m.set_face_handle(h1, fo);
   m.set_halfedge_handle(v0, h1);
-  adjust_outgoing(m, v0);
+  if (!closed) adjust_outgoing(m, v0);
   m.set_halfedge_handle(v1, o1);
-  adjust_outgoing(m, v1);
+  if (!closed) adjust_outgoing(m, v1);
   if (fo.is_valid() && m.halfedge_handle(fo) == o0) m.set_halfedge_handle(fo, h1);
   if (fh.is_valid()) {
     m.set_halfedge_handle(fh, Mesh::InvalidHalfedgeHandle);
@@ -87,12 +88,12 @@ void collapse_loop(Mesh& m, HH h0) {
 
 }  // namespace
 
-void collapse_halfedge(Mesh& m, Mesh::HalfedgeHandle h) {
+void collapse_halfedge(Mesh& m, Mesh::HalfedgeHandle h, bool closed) {
   const HH h1 = m.next_halfedge_handle(h);
   const HH o1 = m.next_halfedge_handle(m.opposite_halfedge_handle(h));
-  collapse_edge(m, h);
-  if (m.next_halfedge_handle(m.next_halfedge_handle(h1)) == h1) collapse_loop(m, m.next_halfedge_handle(h1));
-  if (m.next_halfedge_handle(m.next_halfedge_handle(o1)) == o1) collapse_loop(m, o1);
+  collapse_edge(m, h, closed);
+  if (m.next_halfedge_handle(m.next_halfedge_handle(h1)) == h1) collapse_loop(m, m.next_halfedge_handle(h1), closed);
+  if (m.next_halfedge_handle(m.next_halfedge_handle(o1)) == o1) collapse_loop(m, o1, closed);
 }
 
 }  // namespace feaprep

@@ -40,8 +40,9 @@ struct Surface {
 
 // Collapses the half-edge h = (v -> d): v and h's edge go, and with them the faces on either
 // side of h (collapse_halfedge.cpp). Exactly the changes OpenMesh's Mesh::collapse makes, at a
-// fraction of its cost; the caller has checked the collapse (link condition).
-void collapse_halfedge(Mesh& m, Mesh::HalfedgeHandle h);
+// fraction of its cost; the caller has checked the collapse (link condition). closed: m has no
+// boundary at all (a collapse never makes one), so no vertex needs a boundary half-edge found.
+void collapse_halfedge(Mesh& m, Mesh::HalfedgeHandle h, bool closed = false);
 
 // Drops the deleted elements of s->mesh, keeping the live ones in their order with their
 // properties (compact_surface.cpp; far faster than Mesh::garbage_collection after a

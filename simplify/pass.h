@@ -43,6 +43,7 @@ struct PassState {
   double eps = 0;                  // self-intersection tolerance (model units)
   long live_faces = 0, live_vertices = 0;
   bool general_on = false;         // general removal enabled for this pass
+  bool closed = false;             // the surface has no boundary (it keeps none: collapse_halfedge)
   std::vector<std::uint8_t> stuck; // per vertex: no removal possible until its ring changes
   std::vector<std::uint8_t> dirty; // per vertex: ring changed since its last survey
   std::vector<int> live;           // idx of the live vertices, ascending

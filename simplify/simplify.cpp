@@ -141,6 +141,8 @@ SimplifySummary simplify(Surface* s, const std::vector<double>& radii, const Sim
   st.live_faces = sum.faces_in;
   for (auto v : m.vertices()) st.live.push_back(v.idx());
   st.live_vertices = sum.vertices_in;
+  st.closed = std::none_of(st.live.begin(), st.live.end(),
+                           [&](int v) { return m.is_boundary(Mesh::VertexHandle(v)); });
   st.eval.cos_max_flip = std::cos(options.max_flip_angle_deg * M_PI / 180.0);
   st.eval.min_area_ratio = options.min_area_ratio;
   OpenMesh::Vec3d lo(INFINITY, INFINITY, INFINITY), hi(-INFINITY, -INFINITY, -INFINITY);

@@ -313,7 +313,7 @@ void collapse_both_ways(const std::string& path, bool boundary_too, int want) {
       if (at_boundary && !boundary_too) continue;
       on_boundary += at_boundary;
       b.collapse(h);
-      collapse_halfedge(a, Mesh::HalfedgeHandle(h.idx()));
+      collapse_halfedge(a, Mesh::HalfedgeHandle(h.idx()), !boundary_too);  // fandisk is closed
       ++collapsed;
     }
   ASSERT_EQ(collapsed, want);
