@@ -18,6 +18,12 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vec
   const long count = static_cast<long>(chosen.size());
   // small chunks: late passes have few candidates with thousands of zones each
   const long chunk = std::max(1L, count / (16L * std::max(1, threads)));
+  // Threads only where there is work for them: a thread costs tens of microseconds to start,
+  // as much as gathering a few thousand small candidates (fandisk's passes gathered 4x slower
+  // on 2 threads than on 1). Step (1) walks the rings (work per candidate), step (3) copies the
+  // zones (work per zone).
+  constexpr long kParallelCandidates = 4096, kParallelZones = 65536;
+  const int threads_1 = count >= kParallelCandidates ? threads : 1;
   out->list.assign(count, Candidate());
   out->rows.clear();
 
@@ -28,7 +34,7 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vec
   if (ring_scratch->size() < static_cast<size_t>(count) * FEAPREP_MAX_VALENCE)
     ring_scratch->resize(static_cast<size_t>(count) * FEAPREP_MAX_VALENCE);
   Mesh::HalfedgeHandle* rings = ring_scratch->data();
-  parallel_for(count, threads, chunk, [&](long i) {
+  parallel_for(count, threads_1, chunk, [&](long i) {
     Candidate& c = out->list[i];
     Mesh::HalfedgeHandle* h = &rings[i * FEAPREP_MAX_VALENCE];
     prefetch_ring(m, chosen, i, count);
@@ -79,7 +85,10 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vec
   }
 
   // (3) fill
-  parallel_for(count, threads, chunk, [&](long i) {
+  long zone_total = 0;
+  for (const auto& row : out->rows) zone_total += static_cast<long>(row.zone_id.size());
+  const int threads_3 = count >= kParallelCandidates || zone_total >= kParallelZones ? threads : 1;
+  parallel_for(count, threads_3, chunk, [&](long i) {
     const Candidate& c = out->list[i];
     kernels::CandidateRow& row = out->rows[c.row];
     const Mesh::HalfedgeHandle* h = &rings[i * FEAPREP_MAX_VALENCE];
