@@ -66,9 +66,9 @@ stamp="$(date +%Y%m%d-%H%M%S)"
 json="$out/bench_simplify-$stamp.json"
 md="$out/bench_simplify-$stamp.md"
 
-# Another process on one of a few cores distorts the multi-threaded runs most: on the 2-core
-# machine a busy second core made our OpenMP passes 10-15x slower (threads spin at barriers;
-# OMP_WAIT_POLICY=passive or FEAPREP_BENCH_THREADS=1 avoid it). Say so in the results.
+# Another process on one of a few cores distorts the multi-threaded runs most (an earlier
+# OpenMP build of ours was 10-15x slower with a busy second core; our threads no longer spin,
+# and neither does the bench's own zone check). Say so in the results.
 load_before="$(cut -d' ' -f1-3 /proc/loadavg)"
 if awk -v l="${load_before%% *}" 'BEGIN { exit !(l > 0.5) }'; then
   echo "run_bench.sh: warning: load average $load_before before the run: timings may be disturbed" >&2
