@@ -27,8 +27,12 @@ void apply_collapse(PassState* st, ApplyScope* scope, const Candidate& c, const 
   collapse_halfedge(m, h[j], st->closed);
   ++scope->vertices_removed;
   if (st->grid_ready)
-    for (int k = 0; k < nf; ++k)
-      if (fp_face_survives(c.n, c.open ? 1 : 0, j, k)) st->grid.add(face[k], u[j], u[k], u[k + 1 == c.n ? 0 : k + 1], scope->pool);
+    for (int k = 0; k < nf; ++k) {
+      if (fp_face_survives(c.n, c.open ? 1 : 0, j, k))
+        st->grid.add(face[k], u[j], u[k], u[k + 1 == c.n ? 0 : k + 1], scope->pool);
+      else
+        st->grid.retire(face[k]);
+    }
 }
 
 }  // namespace feaprep

@@ -151,6 +151,8 @@ GeneralOutcome try_general_removal(PassState* st, ApplyScope* scope, const Simpl
     st->stuck[uh[k].idx()] = 0;
     st->dirty[uh[k].idx()] = 1;
   }
+  if (st->grid_ready)
+    for (int k = 0; k < n; ++k) st->grid.retire(old_face[k]);
   m.delete_vertex(c.v, false);
   Mesh::FaceHandle made[FEAPREP_MAX_VALENCE];
   for (int t = 0; t < tr.count; ++t) {

@@ -276,6 +276,7 @@ float round_up(double x) {
 BoxedFace FaceGrid::boxed(int face, const Vec3& a, const Vec3& b, const Vec3& c) {
   BoxedFace box;
   box.face = face;
+  box.version = 0;
   Vec3 lo = a, hi = a;
   lo.minimize(b);
   hi.maximize(b);
@@ -316,6 +317,7 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads) {
   parallel_for(static_cast<long>(live.size()), threads, 8192,
                [&](long i) { boxes[i] = boxed(m, Mesh::FaceHandle(live[i])); });
   faces_at_build_ = static_cast<long>(boxes.size());
+  version_.assign(n_slots, 0u);  // every copy made here is version 0, the current one
   Vec3 lo(INFINITY, INFINITY, INFINITY), hi(-INFINITY, -INFINITY, -INFINITY);
   double extent_sum = 0;
   for (const auto& b : boxes) {
@@ -383,7 +385,8 @@ void FaceGrid::add(Mesh::FaceHandle f, const Vec3& a, const Vec3& b, const Vec3&
   add(boxed(f.idx(), a, b, c), pool);
 }
 
-void FaceGrid::add(const BoxedFace& b, int pool) {
+void FaceGrid::add(BoxedFace b, int pool) {
+  b.version = next_version(b.face);  // older copies of the face are stale from now on
   int c0[3], c1[3];
   cell_range(Vec3(b.lo[0], b.lo[1], b.lo[2]), Vec3(b.hi[0], b.hi[1], b.hi[2]), c0, c1);
   for (int z = c0[2]; z <= c1[2]; ++z)

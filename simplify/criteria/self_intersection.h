@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -34,8 +35,11 @@ bool triangles_conflict(const TriRef& a, const TriRef& b, double eps);
 
 // A face's bounding box in float, rounded outward, stored with the face index in the grid so
 // that a query scans memory in order and touches the mesh only for faces whose box overlaps.
+// version: the face's version when this copy was stored (FaceGrid::version_): an older copy
+// is stale (the face has changed or gone since) and is skipped without reading the mesh.
 struct BoxedFace {
   int face;
+  std::uint32_t version;
   float lo[3], hi[3];
 };
 
@@ -85,16 +89,19 @@ class FaceGrid {
   void add(const Mesh& m, Mesh::FaceHandle f, int pool = 0);
   // The same for a face whose corners the caller has at hand (a, b, c in any order).
   void add(Mesh::FaceHandle f, const Vec3& a, const Vec3& b, const Vec3& c, int pool);
+  // Makes every copy of f stale (f was deleted).
+  void retire(Mesh::FaceHandle f) { next_version(f.idx()); }
   // Faces added since the last build (stale copies pile up; rebuild when there are many).
   long added_since_build() const;
   long faces_at_build() const { return faces_at_build_; }
   // The cell boundary nearest to coordinate x along axis (callers that add side by side split
   // the surface there, so that no cell is written by two of them).
   double cell_boundary(int axis, double x) const;
-  // Calls fn(const BoxedFace&) for the indexed faces whose (possibly stale) box overlaps
-  // [lo, hi], until it returns true once per face (fn returns false when a finer box test
-  // rejects that copy of the face; a newer copy with the current box may follow). The face may
-  // be dead or have moved, so fn checks it.
+  // Calls fn(const BoxedFace&) for the indexed faces whose current box overlaps [lo, hi],
+  // until it returns true once per face (fn returns false when a finer box test rejects that
+  // copy). Stale copies are skipped by their version, so fn reads only faces that lie where
+  // their box says: faces that the other side of a split pass is changing lie on that side and
+  // are never read (no data race).
   template <class Fn>
   void for_each_near(const Vec3& lo, const Vec3& hi, GridScratch* scratch, Fn&& fn) const;
 
@@ -103,7 +110,22 @@ class FaceGrid {
   long cell_index(int x, int y, int z) const { return (static_cast<long>(z) * dim_[1] + y) * dim_[0] + x; }
   static BoxedFace boxed(const Mesh& m, Mesh::FaceHandle f);
   static BoxedFace boxed(int face, const Vec3& a, const Vec3& b, const Vec3& c);
-  void add(const BoxedFace& b, int pool);
+  void add(BoxedFace b, int pool);
+  // A face's version is read by queries on one side of a split pass while the other side may
+  // bump it (for a stale copy that reaches across): relaxed atomic access on both sides. A
+  // face is only ever bumped by the side that owns it, and faces are added (the array grows)
+  // only outside split passes.
+  std::uint32_t version(int f) const {
+    // (atomic_ref of a const object only comes with C++26; loading does not write)
+    return std::atomic_ref<std::uint32_t>(const_cast<std::uint32_t&>(version_[f])).load(std::memory_order_relaxed);
+  }
+  std::uint32_t next_version(int f) {
+    if (f >= static_cast<int>(version_.size())) version_.resize(f + 4096, 0u);
+    std::atomic_ref<std::uint32_t> v(version_[f]);
+    const std::uint32_t n = v.load(std::memory_order_relaxed) + 1;
+    v.store(n, std::memory_order_relaxed);
+    return n;
+  }
   // overflow node references: pool in the top bits, index below
   static constexpr int kPoolShift = 29;
   const NodePool::Node& node(int ref) const { return pools_[ref >> kPoolShift][ref & ((1 << kPoolShift) - 1)]; }
@@ -118,6 +140,7 @@ class FaceGrid {
   std::vector<BoxedFace> boxes_;           // build's scratch: their boxes
   std::vector<std::vector<int>> slot_;     // build's scratch: counts, then next slots, per part
   std::vector<int> head_;                  // overflow: first node per cell, -1 = none
+  std::vector<std::uint32_t> version_;     // per face: the version of its current copy
   NodePool pools_[kPools];                 // overflow nodes, by the pool their adder used
 };
 
@@ -135,6 +158,7 @@ void FaceGrid::for_each_near(const Vec3& lo, const Vec3& hi, GridScratch* scratc
     if (b.lo[0] > hi[0] || b.lo[1] > hi[1] || b.lo[2] > hi[2] || b.hi[0] < lo[0] || b.hi[1] < lo[1] ||
         b.hi[2] < lo[2])
       return;
+    if (b.version != version(b.face)) return;  // a stale copy
     if (b.face >= static_cast<int>(stamp.size())) stamp.resize(b.face + 4096, 0u);
     if (stamp[b.face] == q) return;
     if (!fn(b)) return;  // the caller's box filter said no: another copy may still say yes
