@@ -152,7 +152,7 @@ int run(const SimplifyArgs& a) {
       std::cout << "pass  candidates  removed  faces_after  select  gather  kernels  apply (s)\n";
       for (size_t i = 0; i < sum.pass_log.size(); ++i) {
         const PassRecord& p = sum.pass_log[i];
-        std::printf("%4zu  %10ld  %7ld  %11ld  %6.3f  %6.3f  %7.3f  %6.3f\n", i + 1, p.candidates, p.removed,
+        std::printf("%4zu  %10ld  %7ld  %11ld  %6.4f  %6.4f  %7.4f  %6.4f\n", i + 1, p.candidates, p.removed,
                     p.faces_after, p.t_select, p.t_gather, p.t_kernels, p.t_apply);
       }
     }

@@ -22,10 +22,19 @@ which="${1:-all}"
 FEAPREP_SETUP_INSTALL_ONLY=1 "$here/scripts/setup.sh"
 jobs="$(nproc)"
 
-build() {  # dir sanitizers
-  cmake -S "$here" -B "$1" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS="-g1" \
-    -DFEAPREP_SANITIZE="$2" -DFEAPREP_BUILD_BENCH=OFF >/dev/null
-  cmake --build "$1" -j"$jobs"
+# -O1, as the sanitizers' own documentation suggests: under address,undefined GCC compiles
+# about twice as fast as at -O3 (fea/estimate.cpp 45 -> 24 s), which was most of CI's time;
+# the tests run a little slower. NDEBUG as in the shipped build. targets: empty = all.
+build() {  # dir sanitizers [targets...]
+  local dir="$1" san="$2"
+  shift 2
+  cmake -S "$here" -B "$dir" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS="-g1" \
+    -DCMAKE_CXX_FLAGS_RELEASE="-O1 -DNDEBUG" -DFEAPREP_SANITIZE="$san" -DFEAPREP_BUILD_BENCH=OFF >/dev/null
+  if [ $# -gt 0 ]; then
+    cmake --build "$dir" -j"$jobs" --target "$@"
+  else
+    cmake --build "$dir" -j"$jobs"
+  fi
 }
 
 supp="$here/tests/sanitizers"
@@ -50,7 +59,8 @@ if [ "$which" = address ] || [ "$which" = all ] || [ "$which" = ci ]; then
     ctest --output-on-failure -j"$jobs" -R "OpenCl" -E "$asan_exclude")
 fi
 if [ "$which" = thread ] || [ "$which" = all ] || [ "$which" = ci ]; then
-  build "$here/build-tsan" thread
+  # only what the unit and property tests need (tests/CMakeLists.txt: feaprep_threaded_tests)
+  build "$here/build-tsan" thread feaprep_threaded_tests
   export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp"
   # the threaded parts: the simplifier (unit and invariant tests run it with 1 and 2 threads),
   # the FE assembly, recovery and PCG (fea tests), the loop's solver calls

@@ -133,3 +133,9 @@ add_executable(loop_parts_tests loop/loop_parts_test.cpp)
 target_include_directories(loop_parts_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(loop_parts_tests PRIVATE feaprep_loop GTest::gtest_main)
 gtest_discover_tests(loop_parts_tests PROPERTIES LABELS unit TIMEOUT ${FEAPREP_TIMEOUT_120})
+
+# Everything the tests labelled unit or property need: the threaded parts, which
+# scripts/sanitize.sh builds and runs under ThreadSanitizer (it builds only this target).
+# A new executable with unit or property tests goes here too.
+add_custom_target(feaprep_threaded_tests
+  DEPENDS unit_tests invariants_test feaprep feaprep_check fea_tests ccx_crosscheck_test loop_parts_tests)

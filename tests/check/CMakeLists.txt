@@ -5,6 +5,19 @@
 # OpenMesh with NO_MODULE before this, so finding CGAL here is harmless.)
 find_package(CGAL REQUIRED)
 
+# In a sanitizer build (FEAPREP_SANITIZE) the checker stays uninstrumented: it is the
+# independent oracle, not code under test, and its CGAL templates under UBSan made it the
+# slowest file of CI by far (-O3 with address,undefined: 285 s for this one file, against 35 s
+# without; measured 2026-12-15).
+if(FEAPREP_SANITIZE)
+  get_directory_property(_opts COMPILE_OPTIONS)
+  list(REMOVE_ITEM _opts -fsanitize=${FEAPREP_SANITIZE} -fno-sanitize-recover=all)
+  set_directory_properties(PROPERTIES COMPILE_OPTIONS "${_opts}")
+  get_directory_property(_link LINK_OPTIONS)
+  list(REMOVE_ITEM _link -fsanitize=${FEAPREP_SANITIZE})
+  set_directory_properties(PROPERTIES LINK_OPTIONS "${_link}")
+endif()
+
 add_executable(feaprep_check cgal_check.cpp)
 target_compile_features(feaprep_check PRIVATE cxx_std_20)
 target_link_libraries(feaprep_check PRIVATE CGAL::CGAL nlohmann_json::nlohmann_json)
