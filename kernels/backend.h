@@ -15,9 +15,9 @@ namespace feaprep::kernels {
 class Backend {
  public:
   virtual ~Backend() = default;
-  // Evaluates every candidate of every row: edge choice, flip and volume, zone tests.
-  virtual void evaluate(const std::vector<CandidateRow>& rows, const ZoneTable& zones,
-                        const EvalOptions& options, std::vector<RowResult>* results) = 0;
+  // Evaluates every candidate of the pass: edge choice, flip and volume, zone tests. Reads
+  // the layout's inputs and writes its results.
+  virtual void evaluate(PassLayout* layout, const ZoneTable& zones, const EvalOptions& options) = 0;
   // Called once per simplification before the first evaluate, with the zone table the run
   // will use throughout (a device backend uploads it once instead of once per pass).
   virtual void start_run(const ZoneTable& zones) { (void)zones; }
@@ -64,7 +64,7 @@ struct OpenClDevice {
 std::vector<OpenClDevice> list_opencl_devices(std::string* why);
 
 // The full evaluation of one candidate, shared by the backends' host-side fallbacks and by
-// the tests: n = valence, ring = 3n doubles, zone_id / zone_hint as in CandidateRow;
+// the tests: n = valence, ring = 3n doubles, zone_id / zone_hint as in PassLayout;
 // zone_face receives the new face slot of each zone for the chosen edge.
 CandidateResult evaluate_candidate(int n, bool open, std::uint32_t allowed, const double* v,
                                    const double* ring, int n_zones, const int* zone_id,

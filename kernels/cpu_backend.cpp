@@ -145,36 +145,22 @@ class CpuBackend final : public Backend {
  public:
   explicit CpuBackend(int threads) : threads_(resolve_threads(threads)) {}
 
-  void evaluate(const std::vector<CandidateRow>& rows, const ZoneTable& zones, const EvalOptions& options,
-                std::vector<RowResult>* results) override {
-    results->resize(rows.size());
+  void evaluate(PassLayout* layout, const ZoneTable& zones, const EvalOptions& options) override {
+    PassLayout& L = *layout;
     // one loop over the candidates of all rows, in small chunks: a late pass has few
     // candidates, each with thousands of zones, and the threads must share them
-    std::vector<std::pair<int, int>> items;  // (row, candidate)
-    for (size_t i = 0; i < rows.size(); ++i) {
-      (*results)[i].candidate.assign(rows[i].size(), CandidateResult{});
-      (*results)[i].zone_face.assign(rows[i].zone_id.size(), -1);
-      for (int c = 0; c < rows[i].size(); ++c) items.emplace_back(static_cast<int>(i), c);
-    }
-    const long count = static_cast<long>(items.size());
+    const long count = L.candidates();
     const long chunk = std::max(1L, count / (16L * threads_));
     // Each candidate is independent (independent set) and writes only its own results, so
     // they do not depend on the thread count.
-    parallel_for(count, threads_, chunk, [&](long t) {
+    parallel_for(count, threads_, chunk, [&](long g) {
       // a candidate's own zone (its first) sits at its vertex id, far from the last one's in
       // the zone table (candidates come flattest first): fetch it a few candidates ahead
-      if (t + 4 < count) {
-        const CandidateRow& ahead = rows[items[t + 4].first];
-        __builtin_prefetch(zones.sphere + 4 * static_cast<size_t>(ahead.zone_id[ahead.zone_begin[items[t + 4].second]]));
-      }
-      const CandidateRow& row = rows[items[t].first];
-      RowResult& out = (*results)[items[t].first];
-      const int c = items[t].second, n = row.valence;
-      const int z0 = row.zone_begin[c];
-      out.candidate[c] = evaluate_candidate(n, row.open[c] != 0, row.allowed[c], &row.position[3 * c],
-                                            &row.ring[3 * static_cast<size_t>(n) * c], row.zone_count(c),
-                                            &row.zone_id[z0], &row.zone_hint[z0], zones, options,
-                                            &out.zone_face[z0]);
+      if (g + 4 < count) __builtin_prefetch(zones.sphere + 4 * static_cast<size_t>(L.zone_id[L.zone_begin[g + 4]]));
+      const int z0 = L.zone_begin[g];
+      L.set_result(g, evaluate_candidate(L.valence[g], L.open[g] != 0, L.allowed[g], &L.position[3 * g],
+                                         &L.ring[L.ring_begin[g]], L.zone_count(g), &L.zone_id[z0],
+                                         &L.zone_hint[z0], zones, options, &L.zone_face[z0]));
     });
   }
   std::string name() const override { return "cpu"; }

@@ -1,8 +1,8 @@
 // opencl_backend.cpp: the OpenCL backend (issue 6; paper 5.3-5.5). The kernels are in
 // candidates.cl, the math they call in collapse_math.h (the same functions the CPU backend
 // runs, so both give the same bits). This file: choosing a device, building the program once
-// per process, laying the rows out flat in device buffers that are reused across passes, the
-// rounds of zone tests, and reading the results back into RowResults.
+// per process, running a pass on the layout's own arrays (or, batched or in float, on device
+// buffers reused across passes), the rounds of zone tests, and the results.
 //
 // Any OpenCL error (no platform, no device, a failed build, out of resources, during set-up
 // or in the middle of a run) ends in the CPU backend with a one-line notice, never a crash.
@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <cstring>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -212,18 +213,22 @@ class OpenClBackend final : public Backend {
     }
   }
 
-  void evaluate(const std::vector<CandidateRow>& rows, const ZoneTable& zones, const EvalOptions& options,
-                std::vector<RowResult>* results) override {
+  void evaluate(PassLayout* layout, const ZoneTable& zones, const EvalOptions& options) override {
     if (!fallen_back()) {
       try {
-        if (fp64_) run<double>(rows, zones, options, results);
-        else run<float>(rows, zones, options, results);
+        if (fp64_) run<double>(layout, zones, options);
+        else run<float>(layout, zones, options);
         return;
       } catch (const cl::Error& e) {
         fall_back(cl_error_text(e));
+        // nothing queued may still write the layout's results once the CPU writes them
+        try {
+          queue_.finish();
+        } catch (const cl::Error&) {
+        }
       }
     }
-    cpu_->evaluate(rows, zones, options, results);
+    cpu_->evaluate(layout, zones, options);
   }
 
   std::string name() const override { return "opencl"; }
@@ -237,47 +242,40 @@ class OpenClBackend final : public Backend {
     notice_ = "OpenCL failed on " + name_ + " (" + why + "); the CPU backend takes over";
   }
 
-  // The pass on the device: lay the rows out flat, queue every launch, read back once.
-  // A run of candidates c0 .. c1-1 of one row, and where its data goes in its batch.
+  // A run of candidates c0 .. c1-1 of the pass layout, and where its data goes in its batch.
   struct Part {
-    int row = 0, c0 = 0, c1 = 0;
+    long c0 = 0, c1 = 0;
     size_t cand = 0, ring = 0, zone = 0, split = 0, item = 0;  // offsets in the batch
     size_t n_ring = 0, n_zone = 0, n_split = 0, n_item = 0;    // its counts
   };
 
   // T: the device's real (double, or float for the float build). The pass is cut into parts
-  // (runs of one row, copied side by side) and the parts into batches whose buffers fit the
-  // device; a first pass on the large part is one batch.
+  // (runs of candidates, laid out side by side) and the parts into batches whose buffers fit
+  // the device. A pass that is one batch in double (nearly always: a first pass on the large
+  // part is one) runs in place: the device reads and writes the layout's own arrays.
   template <class T>
-  void run(const std::vector<CandidateRow>& rows, const ZoneTable& zones, const EvalOptions& options,
-           std::vector<RowResult>* results) {
-    results->resize(rows.size());
+  void run(PassLayout* layout, const ZoneTable& zones, const EvalOptions& options) {
+    const PassLayout& L = *layout;
+    const long count = L.candidates();
     std::vector<Part> parts;
-    for (size_t r = 0; r < rows.size(); ++r) {
-      const CandidateRow& row = rows[r];
-      (*results)[r].candidate.resize(row.size());
-      (*results)[r].zone_face.resize(row.zone_id.size());
-      Part part;
-      part.row = static_cast<int>(r);
-      const size_t ring_per = 3 * static_cast<size_t>(row.valence);
-      for (int c = 0; c < row.size(); ++c) {
-        const size_t nz = row.zone_count(c), items = nz > kWholeZones ? (nz + chunk_ - 1) / chunk_ : 0;
-        const bool full = part.c1 - part.c0 >= kPartCandidates ||
-                          (part.n_ring + ring_per) * sizeof(T) > limit_ || (part.n_zone + nz) * sizeof(int) > limit_;
-        if (part.c1 > part.c0 && full) {
-          parts.push_back(part);
-          part = Part{};
-          part.row = static_cast<int>(r);
-          part.c0 = part.c1 = c;
-        }
-        part.c1 = c + 1;
-        part.n_ring += ring_per;
-        part.n_zone += nz;
-        part.n_split += items > 0;
-        part.n_item += items;
+    Part part;
+    for (long g = 0; g < count; ++g) {
+      const size_t n_ring = 3 * static_cast<size_t>(L.valence[g]), nz = L.zone_count(g);
+      const size_t items = nz > kWholeZones ? (nz + chunk_ - 1) / chunk_ : 0;
+      const bool full = part.c1 - part.c0 >= kPartCandidates || (part.n_ring + n_ring) * sizeof(T) > limit_ ||
+                        (part.n_zone + nz) * sizeof(int) > limit_;
+      if (part.c1 > part.c0 && full) {
+        parts.push_back(part);
+        part = Part{};
+        part.c0 = part.c1 = g;
       }
-      if (part.c1 > part.c0) parts.push_back(part);
+      part.c1 = g + 1;
+      part.n_ring += n_ring;
+      part.n_zone += nz;
+      part.n_split += items > 0;
+      part.n_item += items;
     }
+    if (part.c1 > part.c0) parts.push_back(part);
     // batches: consecutive parts while every buffer fits
     size_t p0 = 0;
     while (p0 < parts.size()) {
@@ -303,46 +301,65 @@ class OpenClBackend final : public Backend {
       }
       if (p1 == p0)  // one part alone is over the limit (a candidate with too many zones)
         throw cl::Error(CL_MEM_OBJECT_ALLOCATION_FAILURE, "a candidate too large for the device's buffers");
-      run_batch<T>(rows, zones, options, &parts[p0], &parts[0] + p1, n, ring, zone, split, item, results);
+      const bool in_place = std::is_same_v<T, double> && p0 == 0 && p1 == parts.size();
+      run_batch<T>(layout, zones, options, &parts[p0], &parts[0] + p1, n, ring, zone, split, item, in_place);
       p0 = p1;
     }
   }
 
-  // One batch: lay its parts out flat, queue every launch, read back once.
+  // A device buffer around a host array (CL_MEM_USE_HOST_PTR), for one batch: created after
+  // the host has written the array (it is then the buffer's content) and released when the
+  // batch is done, so the host never writes it while the device may hold it.
+  template <class A>
+  cl::Buffer wrap(A& a, cl_mem_flags access) {
+    using T = std::remove_reference_t<decltype(a[0])>;
+    return cl::Buffer(ctx_, access | CL_MEM_USE_HOST_PTR, std::max<size_t>(1, a.size()) * sizeof(T), a.data());
+  }
+
+  // One batch: lay its parts out (or use the layout in place), queue every launch, read back.
   template <class T>
-  void run_batch(const std::vector<CandidateRow>& rows, const ZoneTable& zones, const EvalOptions& options,
-                 const Part* first, const Part* last, size_t n, size_t ring_total, size_t zone_total, size_t n_split,
-                 size_t n_items, std::vector<RowResult>* results) {
+  void run_batch(PassLayout* layout, const ZoneTable& zones, const EvalOptions& options, const Part* first,
+                 const Part* last, size_t n, size_t ring_total, size_t zone_total, size_t n_split, size_t n_items,
+                 bool in_place) {
+    PassLayout& L = *layout;
     const long n_parts = last - first;
-    // 1. the candidates, flat, written straight into the (mapped) device buffers
+    // 1. what is not in place: the split candidates' work lists always, and without in_place
+    //    the candidates themselves, written straight into the (mapped) device buffers
     Mapper in(queue_, ctx_, limit_, CL_MAP_WRITE_INVALIDATE_REGION);
-    int* cand_n = in.map<int>(b_cand_n_, n);
-    cl_uchar* cand_open = in.map<cl_uchar>(b_cand_open_, n);
-    cl_uint* cand_allowed = in.map<cl_uint>(b_cand_allowed_, n);
-    int* cand_ring = in.map<int>(b_cand_ring_, n);
-    int* cand_zone = in.map<int>(b_cand_zone_, n + 1);
-    T* pos = in.map<T>(b_pos_, 3 * n);
-    T* ring = in.map<T>(b_ring_, ring_total);
-    int* zone_id = in.map<int>(b_zone_id_, zone_total);
-    cl_char* zone_hint = in.map<cl_char>(b_zone_hint_, zone_total);
     int* split = in.map<int>(b_split_, n_split);
     int* item_cand = in.map<int>(b_item_cand_, n_items);
     int* item_zone = in.map<int>(b_item_zone_, n_items);
+    int *cand_n = nullptr, *cand_ring = nullptr, *cand_zone = nullptr, *zone_id = nullptr;
+    cl_uchar* cand_open = nullptr;
+    cl_uint* cand_allowed = nullptr;
+    cl_char* zone_hint = nullptr;
+    T *pos = nullptr, *ring = nullptr;
+    if (!in_place) {
+      cand_n = in.map<int>(b_cand_n_, n);
+      cand_open = in.map<cl_uchar>(b_cand_open_, n);
+      cand_allowed = in.map<cl_uint>(b_cand_allowed_, n);
+      cand_ring = in.map<int>(b_cand_ring_, n);
+      cand_zone = in.map<int>(b_cand_zone_, n + 1);
+      pos = in.map<T>(b_pos_, 3 * n);
+      ring = in.map<T>(b_ring_, ring_total);
+      zone_id = in.map<int>(b_zone_id_, zone_total);
+      zone_hint = in.map<cl_char>(b_zone_hint_, zone_total);
+    }
     in.wait();
     parallel_for(n_parts, threads_, 1, [&](long p) {
       const Part& part = first[p];
-      const CandidateRow& row = rows[part.row];
-      const int v = row.valence;
-      const size_t c0 = part.c0, c1 = part.c1, r3 = 3 * static_cast<size_t>(v);
-      const size_t zb = row.zone_begin[c0];  // the part's first zone in its row
+      const long c0 = part.c0, c1 = part.c1;
+      const size_t zb = L.zone_begin[c0], rb = L.ring_begin[c0];  // the part's first zone and ring value
       size_t s_at = part.split, it_at = part.item;
-      for (size_t c = c0; c < c1; ++c) {
+      for (long c = c0; c < c1; ++c) {
         const size_t i = part.cand + (c - c0);
-        const int z0 = static_cast<int>(part.zone + (row.zone_begin[c] - zb));
-        cand_n[i] = v;
-        cand_ring[i] = static_cast<int>(part.ring + r3 * (c - c0));
-        cand_zone[i] = z0;
-        const int nz = row.zone_count(static_cast<int>(c));
+        const int z0 = in_place ? L.zone_begin[c] : static_cast<int>(part.zone + (L.zone_begin[c] - zb));
+        const int nz = L.zone_count(c);
+        if (!in_place) {
+          cand_n[i] = L.valence[c];
+          cand_ring[i] = static_cast<int>(part.ring + (L.ring_begin[c] - rb));
+          cand_zone[i] = z0;
+        }
         if (nz > kWholeZones) {
           split[s_at++] = static_cast<int>(i);
           for (int z = z0; z < z0 + nz; z += chunk_) {
@@ -351,45 +368,108 @@ class OpenClBackend final : public Backend {
           }
         }
       }
-      std::copy(&row.open[0] + c0, &row.open[0] + c1, cand_open + part.cand);
-      std::copy(&row.allowed[0] + c0, &row.allowed[0] + c1, cand_allowed + part.cand);
-      std::copy(&row.position[0] + 3 * c0, &row.position[0] + 3 * c1, pos + 3 * part.cand);
-      std::copy(&row.ring[0] + r3 * c0, &row.ring[0] + r3 * c1, ring + part.ring);
-      const size_t ze = row.zone_begin[c1];
-      std::copy(&row.zone_id[0] + zb, &row.zone_id[0] + ze, zone_id + part.zone);
-      std::copy(&row.zone_hint[0] + zb, &row.zone_hint[0] + ze, zone_hint + part.zone);
+      if (in_place) return;
+      std::copy(&L.open[c0], &L.open[0] + c1, cand_open + part.cand);
+      std::copy(&L.allowed[c0], &L.allowed[0] + c1, cand_allowed + part.cand);
+      std::copy(&L.position[3 * c0], &L.position[0] + 3 * c1, pos + 3 * part.cand);
+      std::copy(&L.ring[rb], &L.ring[0] + rb + part.n_ring, ring + part.ring);
+      const size_t ze = L.zone_begin[c1];
+      std::copy(&L.zone_id[zb], &L.zone_id[0] + ze, zone_id + part.zone);
+      std::copy(&L.zone_hint[zb], &L.zone_hint[0] + ze, zone_hint + part.zone);
     });
-    cand_zone[n] = static_cast<int>(zone_total);
+    if (!in_place) cand_zone[n] = static_cast<int>(zone_total);
     in.unmap_all();
-    b_n_edges_.fit<int>(ctx_, n, limit_);
-    b_slot_.fit<int>(ctx_, FEAPREP_EDGES_TRIED * n, limit_);
-    b_dvol_.fit<T>(ctx_, FEAPREP_EDGES_TRIED * n, limit_);
-    b_zones_ok_.fit<cl_uchar>(ctx_, FEAPREP_EDGES_TRIED * n, limit_);
-    b_chosen_.fit<int>(ctx_, n, limit_);
+    // the buffers the kernels use: the layout's own arrays (in place), or the backend's
+    cl::Buffer c_n, c_open, c_allowed, c_ring, c_zone, c_pos, c_ring_all, c_zone_id, c_zone_hint;
+    cl::Buffer r_n_edges, r_slot, r_dvol, r_zones_ok, r_chosen, r_zone_face;
     b_fail_.fit<int>(ctx_, n, limit_);
-    b_zone_face_.fit<int>(ctx_, zone_total, limit_);
+    if (in_place) {
+      c_n = wrap(L.valence, CL_MEM_READ_ONLY);
+      c_open = wrap(L.open, CL_MEM_READ_ONLY);
+      c_allowed = wrap(L.allowed, CL_MEM_READ_ONLY);
+      c_ring = wrap(L.ring_begin, CL_MEM_READ_ONLY);
+      c_zone = wrap(L.zone_begin, CL_MEM_READ_ONLY);
+      c_pos = wrap(L.position, CL_MEM_READ_ONLY);
+      c_ring_all = wrap(L.ring, CL_MEM_READ_ONLY);
+      c_zone_id = wrap(L.zone_id, CL_MEM_READ_ONLY);
+      c_zone_hint = wrap(L.zone_hint, CL_MEM_READ_ONLY);
+      r_n_edges = wrap(L.n_edges, CL_MEM_READ_WRITE);
+      r_slot = wrap(L.slot, CL_MEM_READ_WRITE);
+      r_dvol = wrap(L.dvol, CL_MEM_READ_WRITE);
+      r_zones_ok = wrap(L.zones_ok, CL_MEM_READ_WRITE);
+      r_chosen = wrap(L.chosen, CL_MEM_READ_WRITE);
+      r_zone_face = wrap(L.zone_face, CL_MEM_READ_WRITE);
+    } else {
+      b_n_edges_.fit<int>(ctx_, n, limit_);
+      b_slot_.fit<int>(ctx_, FEAPREP_EDGES_TRIED * n, limit_);
+      b_dvol_.fit<T>(ctx_, FEAPREP_EDGES_TRIED * n, limit_);
+      b_zones_ok_.fit<cl_uchar>(ctx_, FEAPREP_EDGES_TRIED * n, limit_);
+      b_chosen_.fit<int>(ctx_, n, limit_);
+      b_zone_face_.fit<int>(ctx_, zone_total, limit_);
+      c_n = b_cand_n_.buf;
+      c_open = b_cand_open_.buf;
+      c_allowed = b_cand_allowed_.buf;
+      c_ring = b_cand_ring_.buf;
+      c_zone = b_cand_zone_.buf;
+      c_pos = b_pos_.buf;
+      c_ring_all = b_ring_.buf;
+      c_zone_id = b_zone_id_.buf;
+      c_zone_hint = b_zone_hint_.buf;
+      r_n_edges = b_n_edges_.buf;
+      r_slot = b_slot_.buf;
+      r_dvol = b_dvol_.buf;
+      r_zones_ok = b_zones_ok_.buf;
+      r_chosen = b_chosen_.buf;
+      r_zone_face = b_zone_face_.buf;
+    }
 
     // 2. the launches: whole candidates; the split ones in steps
     const T cos_max = static_cast<T>(options.cos_max_flip), min_area = static_cast<T>(options.min_area_ratio);
-    set_args(whole_, static_cast<int>(n), kWholeZones, b_cand_n_, b_cand_open_, b_cand_allowed_, b_cand_ring_,
-             b_cand_zone_, b_pos_, b_ring_, cos_max, min_area, b_zone_id_, b_zone_hint_, sphere_, b_n_edges_, b_slot_,
-             b_dvol_, b_zones_ok_, b_chosen_, b_zone_face_);
+    set_args(whole_, static_cast<int>(n), kWholeZones, c_n, c_open, c_allowed, c_ring, c_zone, c_pos, c_ring_all,
+             cos_max, min_area, c_zone_id, c_zone_hint, sphere_.buf, r_n_edges, r_slot, r_dvol, r_zones_ok, r_chosen,
+             r_zone_face);
     launch(whole_, static_cast<int>(n));
     if (n_split > 0) {
-      set_args(edges_, static_cast<int>(n_split), b_split_, b_cand_n_, b_cand_open_, b_cand_allowed_, b_cand_ring_,
-               b_pos_, b_ring_, cos_max, min_area, b_n_edges_, b_slot_, b_dvol_, b_zones_ok_, b_chosen_, b_fail_);
+      set_args(edges_, static_cast<int>(n_split), b_split_.buf, c_n, c_open, c_allowed, c_ring, c_pos, c_ring_all,
+               cos_max, min_area, r_n_edges, r_slot, r_dvol, r_zones_ok, r_chosen, b_fail_.buf);
       launch(edges_, static_cast<int>(n_split));
       for (int round = 0; round < FEAPREP_EDGES_TRIED; ++round) {
-        set_args(zones_, static_cast<int>(n_items), round, chunk_, b_item_cand_, b_item_zone_, b_cand_n_,
-                 b_cand_open_, b_cand_ring_, b_cand_zone_, b_ring_, b_n_edges_, b_chosen_, b_slot_, b_zone_id_,
-                 b_zone_hint_, sphere_, b_zone_face_, b_fail_);
+        set_args(zones_, static_cast<int>(n_items), round, chunk_, b_item_cand_.buf, b_item_zone_.buf, c_n, c_open,
+                 c_ring, c_zone, c_ring_all, r_n_edges, r_chosen, r_slot, c_zone_id, c_zone_hint, sphere_.buf,
+                 r_zone_face, b_fail_.buf);
         launch(zones_, static_cast<int>(n_items));
-        set_args(conclude_, static_cast<int>(n_split), round, b_split_, b_n_edges_, b_zones_ok_, b_chosen_, b_fail_);
+        set_args(conclude_, static_cast<int>(n_split), round, b_split_.buf, r_n_edges, r_zones_ok, r_chosen,
+                 b_fail_.buf);
         launch(conclude_, static_cast<int>(n_split));
       }
     }
 
-    // 3. read back (mapped) into the rows' results (the CPU backend's layout)
+    // 3. the results
+    if (in_place) {
+      // mapped for reading, the results are in the layout's arrays (a device with its own
+      // memory copies them there now; one that used them in place, PoCL, copies nothing)
+      struct Out {
+        cl::Buffer buf;
+        void* host;
+        size_t bytes;
+      };
+      const Out outs[] = {{r_n_edges, L.n_edges.data(), std::max<size_t>(1, n) * sizeof(int)},
+                          {r_slot, L.slot.data(), std::max<size_t>(1, L.slot.size()) * sizeof(int)},
+                          {r_dvol, L.dvol.data(), std::max<size_t>(1, L.dvol.size()) * sizeof(double)},
+                          {r_zones_ok, L.zones_ok.data(), std::max<size_t>(1, L.zones_ok.size())},
+                          {r_chosen, L.chosen.data(), std::max<size_t>(1, n) * sizeof(int)},
+                          {r_zone_face, L.zone_face.data(), std::max<size_t>(1, zone_total) * sizeof(int)}};
+      std::vector<void*> mapped;
+      for (const Out& o : outs) mapped.push_back(queue_.enqueueMapBuffer(o.buf, CL_FALSE, CL_MAP_READ, 0, o.bytes));
+      queue_.finish();
+      for (size_t k = 0; k < mapped.size(); ++k) {
+        // the spec has a map of a CL_MEM_USE_HOST_PTR buffer return the host's own pointer
+        if (mapped[k] != outs[k].host) std::memcpy(outs[k].host, mapped[k], outs[k].bytes);
+        queue_.enqueueUnmapMemObject(outs[k].buf, mapped[k]);
+      }
+      queue_.finish();
+      return;
+    }
     Mapper out(queue_, ctx_, limit_, CL_MAP_READ);
     const int* n_edges = out.map<int>(b_n_edges_, n);
     const int* slot = out.map<int>(b_slot_, FEAPREP_EDGES_TRIED * n);
@@ -400,12 +480,10 @@ class OpenClBackend final : public Backend {
     out.wait();
     parallel_for(n_parts, threads_, 1, [&](long p) {
       const Part& part = first[p];
-      const CandidateRow& row = rows[part.row];
-      RowResult& res_row = (*results)[part.row];
-      const size_t zb = row.zone_begin[part.c0];
-      for (int c = part.c0; c < part.c1; ++c) {
+      const size_t zb = L.zone_begin[part.c0];
+      for (long c = part.c0; c < part.c1; ++c) {
         const size_t i = part.cand + (c - part.c0);
-        CandidateResult& res = res_row.candidate[c];
+        CandidateResult res;
         res.n_edges = n_edges[i];
         for (int m = 0; m < FEAPREP_EDGES_TRIED; ++m) {
           res.slot[m] = slot[FEAPREP_EDGES_TRIED * i + m];
@@ -413,16 +491,15 @@ class OpenClBackend final : public Backend {
           res.zones_ok[m] = zones_ok[FEAPREP_EDGES_TRIED * i + m];
         }
         res.chosen = chosen[i];
-        // as the CPU backend: no edge chosen, no zone faces
-        const int z0 = row.zone_begin[c];
-        for (int z = z0; z < row.zone_begin[c + 1]; ++z)
-          res_row.zone_face[z] = res.chosen < 0 ? -1 : zone_face[part.zone + (z - zb)];
+        const int z0 = L.zone_begin[c], nz = L.zone_count(c);
+        std::copy(zone_face + part.zone + (z0 - zb), zone_face + part.zone + (z0 - zb) + nz, &L.zone_face[0] + z0);
         if constexpr (!std::is_same_v<T, double>) {
           // the float build decides nothing alone: the host confirms in double
-          res = confirm_in_double(row.valence, row.open[c] != 0, row.allowed[c], &row.position[3 * c],
-                                  &row.ring[3 * static_cast<size_t>(row.valence) * c], row.zone_count(c),
-                                  &row.zone_id[z0], &row.zone_hint[z0], zones, options, res, &res_row.zone_face[z0]);
+          res = confirm_in_double(L.valence[c], L.open[c] != 0, L.allowed[c], &L.position[3 * c],
+                                  &L.ring[L.ring_begin[c]], nz, &L.zone_id[z0], &L.zone_hint[z0], zones, options, res,
+                                  &L.zone_face[0] + z0);
         }
+        L.set_result(c, res);
       }
     });
     out.unmap_all();
@@ -431,6 +508,7 @@ class OpenClBackend final : public Backend {
 
   // Kernel arguments in order: Buffers by their cl::Buffer, scalars as they are.
   static void set_arg(cl::Kernel& k, int at, const Buffer& b) { k.setArg(at, b.buf); }
+  static void set_arg(cl::Kernel& k, int at, const cl::Buffer& b) { k.setArg(at, b); }
   template <class T>
   static void set_arg(cl::Kernel& k, int at, const T& x) { k.setArg(at, x); }
   template <class... A>

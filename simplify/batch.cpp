@@ -5,6 +5,7 @@
 // (2) serial: rows and offsets, in candidate order, (3) each candidate fills its slots.
 #include <algorithm>
 
+#include "common/error.h"
 #include "common/parallel_for.h"
 #include "simplify/curvature.h"
 #include "simplify/pass.h"
@@ -25,7 +26,7 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vec
   constexpr long kParallelCandidates = 4096, kParallelZones = 65536;
   const int threads_1 = count >= kParallelCandidates ? threads : 1;
   out->list.assign(count, Candidate());
-  out->rows.clear();
+  out->layout.rows.clear();
 
   // (1) rings and zone counts; the rings go to the caller's scratch at a stride of the largest
   // valence (kept across passes: a first pass has a quarter of a million candidates, and
@@ -51,67 +52,83 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vec
     n_zones[i] = nz;
   });
 
-  // (2) rows by valence, in candidate order; offsets
+  // (2) rows by valence, each in candidate order, one after another in the layout; offsets
+  kernels::PassLayout& L = out->layout;
   std::vector<int> row_of_valence(FEAPREP_MAX_VALENCE + 1, -1);
-  std::vector<int> zone_at(count);
-  out->ring_he.resize(0);
-  int he_total = 0;
   for (long i = 0; i < count; ++i) {
     Candidate& c = out->list[i];
     if (row_of_valence[c.n] < 0) {
-      row_of_valence[c.n] = static_cast<int>(out->rows.size());
-      out->rows.emplace_back();
-      out->rows.back().valence = c.n;
-      out->rows.back().zone_begin.push_back(0);
+      row_of_valence[c.n] = static_cast<int>(L.rows.size());
+      L.rows.emplace_back();
+      L.rows.back().valence = c.n;
     }
-    c.row = row_of_valence[c.n];
-    kernels::CandidateRow& row = out->rows[c.row];
-    c.index = row.size();
-    c.he_begin = he_total;
-    he_total += c.n;
-    row.candidate.push_back(static_cast<int>(i));
-    zone_at[i] = row.zone_begin.back();
-    row.zone_begin.push_back(zone_at[i] + n_zones[i]);
+    ++L.rows[row_of_valence[c.n]].count;
   }
-  out->ring_he.resize(he_total);
-  for (auto& row : out->rows) {
-    const size_t k = row.candidate.size();
-    row.position.resize(3 * k);
-    row.ring.resize(3 * k * row.valence);
-    row.open.resize(k);
-    row.allowed.resize(k);
-    row.zone_id.resize(row.zone_begin.back());
-    row.zone_hint.resize(row.zone_begin.back());
+  int first = 0;
+  for (auto& row : L.rows) {
+    row.first = first;
+    first += row.count;
+  }
+  std::vector<long> at_layout(count);  // candidate of each layout index
+  {
+    std::vector<int> next(L.rows.size());
+    for (size_t r = 0; r < L.rows.size(); ++r) next[r] = L.rows[r].first;
+    int he_total = 0;
+    for (long i = 0; i < count; ++i) {
+      Candidate& c = out->list[i];
+      c.at = next[row_of_valence[c.n]]++;
+      at_layout[c.at] = i;
+      c.he_begin = he_total;
+      he_total += c.n;
+    }
+    out->ring_he.resize(he_total);
+  }
+  long ring_total = 0, zone_total = 0;
+  for (long g = 0; g < count; ++g) {
+    ring_total += 3 * out->list[at_layout[g]].n;
+    zone_total += n_zones[at_layout[g]];
+  }
+  FEAPREP_ASSERT(ring_total < (1L << 31) && zone_total < (1L << 31));
+  L.resize(count, ring_total, zone_total);
+  {
+    int ring_at = 0, zone_at = 0;
+    for (long g = 0; g < count; ++g) {
+      const long i = at_layout[g];
+      L.valence[g] = out->list[i].n;
+      L.ring_begin[g] = ring_at;
+      L.zone_begin[g] = zone_at;
+      ring_at += 3 * out->list[i].n;
+      zone_at += n_zones[i];
+    }
+    L.zone_begin[count] = zone_at;
   }
 
   // (3) fill
-  long zone_total = 0;
-  for (const auto& row : out->rows) zone_total += static_cast<long>(row.zone_id.size());
   const int threads_3 = count >= kParallelCandidates || zone_total >= kParallelZones ? threads : 1;
   parallel_for(count, threads_3, chunk, [&](long i) {
     const Candidate& c = out->list[i];
-    kernels::CandidateRow& row = out->rows[c.row];
+    const long g = c.at;
     const Mesh::HalfedgeHandle* h = &rings[i * FEAPREP_MAX_VALENCE];
     std::copy(h, h + c.n, out->ring_he.begin() + c.he_begin);
     const auto& p = m.point(c.v);
-    for (int d = 0; d < 3; ++d) row.position[3 * c.index + d] = p[d];
-    double* ring = &row.ring[3 * static_cast<size_t>(c.n) * c.index];
+    for (int d = 0; d < 3; ++d) L.position[3 * g + d] = p[d];
+    double* ring = &L.ring[L.ring_begin[g]];
     for (int k = 0; k < c.n; ++k) {
       const auto& q = m.point(m.to_vertex_handle(h[k]));
       for (int d = 0; d < 3; ++d) ring[3 * k + d] = q[d];
     }
-    row.open[c.index] = c.open ? 1 : 0;
-    row.allowed[c.index] = c.allowed;
-    int z = zone_at[i];
-    row.zone_id[z] = c.v.idx();  // its own zone (error_zones.h: zone = vertex idx as built)
-    row.zone_hint[z++] = -1;
+    L.open[g] = c.open ? 1 : 0;
+    L.allowed[g] = c.allowed;
+    int z = L.zone_begin[g];
+    L.zone_id[z] = c.v.idx();  // its own zone (error_zones.h: zone = vertex idx as built)
+    L.zone_hint[z++] = -1;
     const int nf = c.open ? c.n - 1 : c.n;
     for (int k = 0; k < nf; ++k) {
-      const int* first = nullptr;
-      const int cnt = zones.zones_on(m.face_handle(h[k]).idx(), &first);
+      const int* first_zone = nullptr;
+      const int cnt = zones.zones_on(m.face_handle(h[k]).idx(), &first_zone);
       for (int t = 0; t < cnt; ++t) {
-        row.zone_id[z] = first[t];
-        row.zone_hint[z++] = static_cast<std::int8_t>(k);
+        L.zone_id[z] = first_zone[t];
+        L.zone_hint[z++] = static_cast<std::int8_t>(k);
       }
     }
   });

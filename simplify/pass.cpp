@@ -89,8 +89,8 @@ void merge_scope(PassState* st, const ApplyScope& sc, PassResult* res) {
 // its own 1-ring and the 1-ring of its destination, and queries the grid only inside its ring's
 // box (run_pass, step 4).
 void apply_candidates(PassState* st, const SimplifyOptions& options, const PassCandidates& pc,
-                      const std::vector<kernels::RowResult>& results, const kernels::ZoneTable& table,
-                      const std::vector<std::uint8_t>& flat, const std::vector<long>& which, ApplyScope* scope) {
+                      const kernels::ZoneTable& table, const std::vector<std::uint8_t>& flat,
+                      const std::vector<long>& which, ApplyScope* scope) {
   Surface& s = *st->s;
   Mesh& m = s.mesh;
   PassResult& res = scope->res;
@@ -106,11 +106,12 @@ void apply_candidates(PassState* st, const SimplifyOptions& options, const PassC
     }
     // a tetrahedron is as simple as a closed surface gets
     if (st->live_vertices - scope->vertices_removed <= 4) break;
-    const kernels::CandidateRow& row = pc.rows[c.row];
-    const kernels::CandidateResult& r = results[c.row].candidate[c.index];
+    const kernels::PassLayout& L = pc.layout;
+    const kernels::CandidateResult r = L.result(c.at);
     const Mesh::HalfedgeHandle* h = &pc.ring_he[c.he_begin];
-    const int z0 = row.zone_begin[c.index], nz = row.zone_count(c.index);
-    const int* zone_ids = &row.zone_id[z0];
+    const int z0 = L.zone_begin[c.at], nz = L.zone_count(c.at);
+    const int* zone_ids = &L.zone_id[z0];
+    const double* rp = &L.ring[L.ring_begin[c.at]];
     const int nf = c.open ? c.n - 1 : c.n;
     for (int k = 0; k < nf; ++k) replaced[k] = m.face_handle(h[k]);
 
@@ -142,11 +143,10 @@ void apply_candidates(PassState* st, const SimplifyOptions& options, const PassC
         continue;
       }
       // zone faces: the kernel's for its choice; a lower-ranked edge is zone-tested here
-      const int* slots = &results[c.row].zone_face[z0];
+      const int* slots = &L.zone_face[z0];
       if (e != r.chosen) {
         zone_slot.resize(nz);
-        if (!kernels::zone_faces_for(c.n, c.open, &row.ring[3 * static_cast<size_t>(c.n) * c.index], j, nz,
-                                     zone_ids, &row.zone_hint[z0], table, zone_slot.data()))
+        if (!kernels::zone_faces_for(c.n, c.open, rp, j, nz, zone_ids, &L.zone_hint[z0], table, zone_slot.data()))
           continue;
         slots = zone_slot.data();
       }
@@ -162,8 +162,7 @@ void apply_candidates(PassState* st, const SimplifyOptions& options, const PassC
       struct Extra { double dv; int j; };
       Extra extra[FEAPREP_MAX_VALENCE];
       int n_extra = 0;
-      const double* rp = &row.ring[3 * static_cast<size_t>(c.n) * c.index];
-      const double* vp = &row.position[3 * c.index];
+      const double* vp = &L.position[3 * static_cast<size_t>(c.at)];
       for (int j = 0; j < c.n; ++j) {
         if (!((c.allowed >> j) & 1u)) continue;
         bool tried = false;
@@ -183,7 +182,7 @@ void apply_candidates(PassState* st, const SimplifyOptions& options, const PassC
           if (!fp_face_survives(c.n, c.open ? 1 : 0, j, k) && scope->quota[m.property(s.region, replaced[k])] < 1)
             region_ok = false;
         if (!region_ok) continue;
-        if (!kernels::zone_faces_for(c.n, c.open, rp, j, nz, zone_ids, &row.zone_hint[z0], table, zone_slot.data()))
+        if (!kernels::zone_faces_for(c.n, c.open, rp, j, nz, zone_ids, &L.zone_hint[z0], table, zone_slot.data()))
           continue;
         if (!is_flat) {
           collapse_triangles(m, c, h, j, &fresh);
@@ -254,7 +253,7 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
   } else {
     st->zones.index_by_face(static_cast<long>(m.n_faces()), st->threads);
   }
-  PassCandidates pc;
+  PassCandidates& pc = st->candidates;
   gather_candidates(s, st->zones, chosen, survey.allowed, st->threads, &st->ring_scratch, &pc);
   // The grid is rebuilt (on demand, st->query_grid) when its faces have grown (4x fewer faces:
   // edges about 2x longer) or when the copies of changed faces outnumber the live faces.
@@ -265,9 +264,8 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
 
   // 3. kernels
   t0 = Clock::now();
-  std::vector<kernels::RowResult> results;
   const kernels::ZoneTable& table = st->table;
-  backend->evaluate(pc.rows, table, st->eval, &results);
+  backend->evaluate(&pc.layout, table, st->eval);
   res.t_kernels = seconds_since(t0);
 
   // 4. CPU tests and apply (apply_candidates). Large passes are applied as two halves of the
@@ -281,9 +279,8 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
   std::vector<std::array<Vec3, 2>> ring_box(n_cand);
   parallel_for(n_cand, st->threads, 1024, [&](long i) {
     const Candidate& c = pc.list[i];
-    const kernels::CandidateRow& row = pc.rows[c.row];
     Vec3 ring_points[FEAPREP_MAX_VALENCE];
-    const double* rp = &row.ring[3 * static_cast<size_t>(c.n) * c.index];
+    const double* rp = &pc.layout.ring[pc.layout.ring_begin[c.at]];
     const Vec3 v = m.point(c.v);
     ring_box[i] = {v, v};
     for (int k = 0; k < c.n; ++k) {
@@ -325,7 +322,7 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
         half[0].quota[r] = half[0].quota[r] / 2;
       }
       parallel_for(2, st->threads, 1, [&](long k) {
-        apply_candidates(st, options, pc, results, table, flat, side[k], &half[k]);
+        apply_candidates(st, options, pc, table, flat, side[k], &half[k]);
       });
       for (const ApplyScope& k : half) merge_scope(st, k, &res);
       return straddle;
@@ -344,7 +341,7 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
     for (long i = 0; i < n_cand; ++i) band[i] = i;
   }
   ApplyScope whole = make_scope(*st, 1.0, 0);
-  apply_candidates(st, options, pc, results, table, flat, band, &whole);
+  apply_candidates(st, options, pc, table, flat, band, &whole);
   merge_scope(st, whole, &res);
   res.t_apply = seconds_since(t0) - res.t_general;
   return res;

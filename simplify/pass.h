@@ -26,6 +26,22 @@ struct PassResult {
   long removed() const { return half_edge + general; }
 };
 
+// A candidate of this pass: vertex, valence, ring half-edges (h_k: v -> u_k) and where its
+// data sits in the pass layout.
+struct Candidate {
+  Mesh::VertexHandle v;
+  int n = 0;
+  bool open = false;
+  std::uint32_t allowed = 0;
+  int he_begin = 0;  // into PassCandidates::ring_he
+  int at = -1;       // its index in the pass layout (kernels::PassLayout)
+};
+struct PassCandidates {
+  std::vector<Candidate> list;  // in processing order (flattest first)
+  std::vector<Mesh::HalfedgeHandle> ring_he;
+  kernels::PassLayout layout;   // their rows for the kernels, and the kernels' results
+};
+
 // What lives across passes.
 struct PassState {
   Surface* s = nullptr;
@@ -50,6 +66,9 @@ struct PassState {
   std::vector<std::uint8_t> blocked;  // scratch for the independent set
   VertexSurvey survey;             // scratch for the survey
   std::vector<Mesh::HalfedgeHandle> ring_scratch;  // scratch for gather_candidates
+  // the pass's candidates, kept so that their layout's storage is reused (a first pass on a
+  // large part fills some 100 MB)
+  PassCandidates candidates;
   int threads = 1;
 
   // The grid, built now if it is not (it then reflects the surface as it is at this moment).
@@ -81,21 +100,6 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
 
 // --- pieces of a pass, each in its own file ---
 
-// A candidate of this pass: vertex, valence, ring half-edges (h_k: v -> u_k) and where its
-// data sits in the rows.
-struct Candidate {
-  Mesh::VertexHandle v;
-  int n = 0;
-  bool open = false;
-  std::uint32_t allowed = 0;
-  int he_begin = 0;  // into PassCandidates::ring_he
-  int row = -1, index = -1;
-};
-struct PassCandidates {
-  std::vector<Candidate> list;  // in processing order (flattest first)
-  std::vector<Mesh::HalfedgeHandle> ring_he;
-  std::vector<kernels::CandidateRow> rows;
-};
 
 // independent_set.cpp: greedy independent set over vertices sorted by (curvature, idx) among
 // those with allowed != 0; no two chosen vertices are 1-ring neighbours. Returned in that
