@@ -24,11 +24,13 @@ jobs="$(nproc)"
 
 # -O1, as the sanitizers' own documentation suggests: under address,undefined GCC compiles
 # about twice as fast as at -O3 (fea/estimate.cpp 45 -> 24 s), which was most of CI's time;
-# the tests run a little slower. NDEBUG as in the shipped build. targets: empty = all.
+# the tests run a little slower. NDEBUG as in the shipped build. (-Wmaybe-uninitialized: at -O1
+# with the sanitizers GCC 12 reports it inside libstdc++'s std::function, falsely.)
+# targets: empty = all.
 build() {  # dir sanitizers [targets...]
   local dir="$1" san="$2"
   shift 2
-  cmake -S "$here" -B "$dir" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS="-g1" \
+  cmake -S "$here" -B "$dir" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS="-g1 -Wno-maybe-uninitialized" \
     -DCMAKE_CXX_FLAGS_RELEASE="-O1 -DNDEBUG" -DFEAPREP_SANITIZE="$san" -DFEAPREP_BUILD_BENCH=OFF >/dev/null
   if [ $# -gt 0 ]; then
     cmake --build "$dir" -j"$jobs" --target "$@"
