@@ -95,7 +95,7 @@ gtest_discover_tests(cli_tests PROPERTIES LABELS regression TIMEOUT ${FEAPREP_TI
 add_executable(fea_tests fea/mesher_test.cpp fea/solver_test.cpp fea/estimator_test.cpp)
 target_include_directories(fea_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(fea_tests PRIVATE feaprep_fea GTest::gtest_main)
-gtest_discover_tests(fea_tests PROPERTIES LABELS unit TIMEOUT ${FEAPREP_TIMEOUT_300})
+gtest_discover_tests(fea_tests PROPERTIES LABELS unit TIMEOUT ${FEAPREP_TIMEOUT_300} COST 50)
 
 # Cross-check against CalculiX (Debian calculix-ccx), an independent solver.
 find_program(FEAPREP_CCX_EXE ccx)
@@ -116,7 +116,9 @@ target_link_libraries(cli_solve_tests PRIVATE GTest::gtest_main nlohmann_json::n
                       VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
 target_compile_definitions(cli_solve_tests PRIVATE FEAPREP_EXE="$<TARGET_FILE:feaprep>")
 add_dependencies(cli_solve_tests feaprep)
-gtest_discover_tests(cli_solve_tests PROPERTIES LABELS regression TIMEOUT ${FEAPREP_TIMEOUT_300})
+# COST: CTest starts the costlier tests first. A fresh clone has no timings of its own yet, and
+# in declaration order the longest runs started last and ran alone at the end (CI: a minute).
+gtest_discover_tests(cli_solve_tests PROPERTIES LABELS regression TIMEOUT ${FEAPREP_TIMEOUT_300} COST 100)
 
 # feaprep run on the bundled examples: convergence, radii, --reference, --resume after a kill.
 add_executable(loop_examples_tests loop/loop_examples_test.cpp)
@@ -126,7 +128,7 @@ target_link_libraries(loop_examples_tests PRIVATE feaprep_simplify GTest::gtest_
 target_compile_definitions(loop_examples_tests PRIVATE FEAPREP_EXE="$<TARGET_FILE:feaprep>"
                            FEAPREP_CHECK="$<TARGET_FILE:feaprep_check>" FEAPREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(loop_examples_tests feaprep feaprep_check)
-gtest_discover_tests(loop_examples_tests PROPERTIES LABELS regression TIMEOUT ${FEAPREP_TIMEOUT_900})
+gtest_discover_tests(loop_examples_tests PROPERTIES LABELS regression TIMEOUT ${FEAPREP_TIMEOUT_900} COST 1000)
 
 # The pieces of the adaptive loop (loop/): radius update, size map lookup, curvature, fit, state.
 add_executable(loop_parts_tests loop/loop_parts_test.cpp)
