@@ -6,10 +6,10 @@
 #   thread   ThreadSanitizer, the unit and property tests: the threaded parts
 #            (simplifier passes, assembly, recovery, the PCG)                 (build-tsan/)
 #   all      both
-#   ci       both, bounded for CI (.ci/run): under ASan + UBSan every test but the five
-#            longest loop runs (the two examples, the kill-and-resume comparison, the TetGen
-#            retry and impossible-target runs: 2 to 13 minutes each under ASan, and the same
-#            code as the fault and loop tests that do run); under TSan the unit and property
+#   ci       both, bounded for CI (.ci/run): under ASan + UBSan every test but the three
+#            longest loop runs (the two examples and the kill-and-resume comparison: 2 to 13
+#            minutes each under ASan, and the same code as the fault and loop tests that do
+#            run); under TSan the unit and property
 #            tests but the four longest FE checks (the cantilever and plate convergence, P2
 #            effectivity, the adapted L-bracket: 100 s to 26 minutes each under TSan;
 #            Solver.SameResultWithOneAndTwoThreads covers the threaded assembly)
@@ -46,7 +46,7 @@ asan_exclude="^$"   # nothing
 # libraries). PoCL is not instrumented anyway; ASan runs the OpenCL tests.
 tsan_exclude="OpenCl"
 if [ "$which" = ci ]; then
-  asan_exclude='LoopExamples\.|CliRun\.(TetGenRefusals|ImpossibleTarget)'
+  asan_exclude='LoopExamples\.'
   tsan_exclude='OpenCl|Estimator\.(AdaptedMeshes|EffectivityP2)|Solver\.(PlateWithHole|CantileverConverges)'
 fi
 if [ "$which" = address ] || [ "$which" = all ] || [ "$which" = ci ]; then

@@ -45,7 +45,9 @@ size = 0.5
 
 TEST(CliRun, ImpossibleTargetStopsAtTheLimitWithCompleteOutputs) {
   ScratchDir d;
-  write_beam_study(d, "[loop]\ntarget_error = 0.001\nmax_iterations = 2\n");
+  // (max_elements only keeps the second mesh small: the default let it grow eightfold, which
+  // took most of this test's half minute)
+  write_beam_study(d, "[loop]\ntarget_error = 0.001\nmax_iterations = 2\nmax_elements = 20000\n");
   const RunResult r = run(quote(FEAPREP_EXE) + " run " + quote(d / "study.toml") + " -o " + quote(d / "out"));
   EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
   EXPECT_NE(r.out.find("iteration limit (2) reached"), std::string::npos) << r.out;
@@ -183,7 +185,7 @@ TEST(CliRun, TetGenRefusalsAreRetriedAndReported) {
   EXPECT_GT(kept, 10 * halved);  // local: most radii untouched
 
   ScratchDir e;
-  write_beam_study(e, "[loop]\ntarget_error = 0.001\nmax_iterations = 2\n");
+  write_beam_study(e, "[loop]\ntarget_error = 0.001\nmax_iterations = 2\nmax_elements = 20000\n");  // small, as above
   const std::string run_e = quote(FEAPREP_EXE) + " run " + quote(e / "study.toml") + " -o " + quote(e / "out");
   // iteration 1 meshes; in iteration 2 every attempt fails (the first and 3 retries)
   const RunResult f = run("FEAPREP_FAULT_TETGEN=100@2 " + run_e);
