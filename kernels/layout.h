@@ -20,8 +20,8 @@ namespace feaprep::kernels {
 
 // Host storage for the pass layout: aligned to 4 KiB, so that an OpenCL device may use it in
 // place (CL_MEM_USE_HOST_PTR: PoCL then copies nothing, a GPU driver may pin it); grown when a
-// pass needs more and otherwise kept from pass to pass. Contents are not initialised: every
-// pass writes what it reads.
+// pass needs more and otherwise kept from pass to pass. Contents are not initialised, and not
+// kept when it grows: every pass sizes the arrays first, then writes what it reads.
 template <class T>
 class HostArray {
  public:

@@ -1,0 +1,159 @@
+// batch_test: the pass layout that gather_candidates fills (simplify/batch.cpp,
+// kernels/layout.h), checked field by field against the mesh it was gathered from, and the CPU
+// backend's results on it against evaluate_candidate called candidate by candidate.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <numeric>
+
+#include "simplify/mesh_io.h"
+#include "simplify/pass.h"
+#include "simplify/validate.h"
+#include "support/test_meshes.h"
+
+namespace feaprep {
+namespace {
+
+bool page_aligned(const void* p) { return reinterpret_cast<std::uintptr_t>(p) % 4096 == 0; }
+
+TEST(Batch, GatherLaysOutEveryCandidateOnceRowByRowWithItsRingAndZones) {
+  Surface s;
+  const std::string path = (std::filesystem::temp_directory_path() / "feaprep_batch_box.off").string();
+  // bumps give the rings several valences, so the layout has several rows
+  test::wavy_box(10, 8, 6, 12, [](double x, double y) { return 0.05 * std::sin(3 * x) * std::cos(2 * y); })
+      .write_off(path);
+  build_surface(read_soup(path), &s);
+  std::filesystem::remove(path);
+  const Mesh& m = s.mesh;
+  // zones: one per vertex; every third one active on a face of its vertex
+  ErrorZones zones;
+  zones.init(s, std::vector<double>(m.n_vertices(), 0.2), 1);
+  for (auto v : m.vertices())
+    if (v.idx() % 3 == 0) zones.face[v.idx()] = m.face_handle(m.halfedge_handle(v)).idx();
+  zones.index_by_face(static_cast<long>(m.n_faces()), 1);
+  // candidates: a greedy independent set, every edge allowed
+  std::vector<double> curvature(m.n_vertices(), 0.0);
+  std::vector<int> eligible(m.n_vertices());
+  std::iota(eligible.begin(), eligible.end(), 0);
+  std::vector<std::uint8_t> blocked;
+  const std::vector<int> chosen = greedy_independent_set(m, curvature, eligible, &blocked, 1);
+  const std::vector<std::uint32_t> allowed(m.n_vertices(), 0xffffffffu);
+  ASSERT_GT(chosen.size(), 100u);
+
+  for (int threads : {1, 2}) {
+    std::vector<Mesh::HalfedgeHandle> scratch;
+    PassCandidates pc;
+    gather_candidates(s, zones, chosen, allowed, threads, &scratch, &pc);
+    const kernels::PassLayout& L = pc.layout;
+    ASSERT_EQ(L.candidates(), static_cast<long>(chosen.size()));
+    ASSERT_GT(L.rows.size(), 1u);
+    // rows: one valence each, one after another, covering every candidate
+    int next = 0;
+    for (const auto& row : L.rows) {
+      EXPECT_EQ(row.first, next);
+      for (int g = row.first; g < row.first + row.count; ++g) EXPECT_EQ(L.valence[g], row.valence);
+      next += row.count;
+    }
+    EXPECT_EQ(next, L.candidates());
+    // every candidate at one place; its data there is the mesh's
+    std::vector<int> seen(L.candidates(), 0);
+    long ring_total = 0;
+    for (size_t i = 0; i < pc.list.size(); ++i) {
+      const Candidate& c = pc.list[i];
+      ASSERT_GE(c.at, 0);
+      ASSERT_LT(c.at, L.candidates());
+      ++seen[c.at];
+      EXPECT_EQ(c.v.idx(), chosen[i]);
+      EXPECT_EQ(L.valence[c.at], c.n);
+      for (int d = 0; d < 3; ++d) EXPECT_EQ(L.position[3 * c.at + d], m.point(c.v)[d]);
+      const Mesh::HalfedgeHandle* h = &pc.ring_he[c.he_begin];
+      for (int k = 0; k < c.n; ++k)
+        for (int d = 0; d < 3; ++d)
+          EXPECT_EQ(L.ring[L.ring_begin[c.at] + 3 * k + d], m.point(m.to_vertex_handle(h[k]))[d]);
+      ring_total += 3 * c.n;
+      // zones: its own first, then the active zones of its ring faces, with their ring slots
+      const int z0 = L.zone_begin[c.at];
+      EXPECT_EQ(L.zone_id[z0], c.v.idx());
+      EXPECT_EQ(L.zone_hint[z0], -1);
+      int z = z0 + 1;
+      for (int k = 0; k < c.n; ++k) {
+        const int f = m.face_handle(h[k]).idx();
+        for (auto v : m.vertices())
+          if (v.idx() % 3 == 0 && zones.face[v.idx()] == f) {
+            ASSERT_LT(z, L.zone_begin[c.at + 1]);
+            EXPECT_EQ(L.zone_id[z], v.idx());
+            EXPECT_EQ(L.zone_hint[z], k);
+            ++z;
+          }
+      }
+      EXPECT_EQ(z, L.zone_begin[c.at + 1]);
+    }
+    for (int x : seen) EXPECT_EQ(x, 1);
+    EXPECT_EQ(static_cast<long>(L.ring.size()), ring_total);
+    EXPECT_EQ(L.zone_begin[L.candidates()], L.zones());
+    // the arrays a device may use in place are page-aligned
+    EXPECT_TRUE(page_aligned(L.ring.data()));
+    EXPECT_TRUE(page_aligned(L.zone_id.data()));
+    EXPECT_TRUE(page_aligned(L.zone_face.data()));
+
+    // the CPU backend's results are evaluate_candidate's, candidate by candidate
+    auto backend = kernels::make_cpu_backend(threads);
+    kernels::ZoneTable table{zones.sphere.data(), static_cast<long>(zones.face.size())};
+    kernels::EvalOptions options;
+    backend->evaluate(&pc.layout, table, options);
+    long chosen_count = 0;
+    for (long g = 0; g < L.candidates(); ++g) {
+      const int z0 = L.zone_begin[g], nz = L.zone_count(g);
+      std::vector<int> zone_face(nz);
+      const kernels::CandidateResult want = kernels::evaluate_candidate(
+          L.valence[g], L.open[g] != 0, L.allowed[g], &L.position[3 * g], &L.ring[L.ring_begin[g]], nz,
+          &L.zone_id[z0], &L.zone_hint[z0], table, options, zone_face.data());
+      const kernels::CandidateResult got = L.result(g);
+      ASSERT_EQ(got.n_edges, want.n_edges);
+      ASSERT_EQ(got.chosen, want.chosen);
+      for (int e = 0; e < want.n_edges; ++e) {
+        EXPECT_EQ(got.slot[e], want.slot[e]);
+        EXPECT_EQ(got.dvol[e], want.dvol[e]);
+        EXPECT_EQ(got.zones_ok[e], want.zones_ok[e]);
+      }
+      if (want.chosen >= 0) {
+        ++chosen_count;
+        for (int z = 0; z < nz; ++z) EXPECT_EQ(L.zone_face[z0 + z], zone_face[z]);
+      }
+    }
+    EXPECT_GT(chosen_count, 0);
+  }
+}
+
+TEST(Batch, ResultRoundTripsThroughTheLayoutsArrays) {
+  kernels::PassLayout L;
+  L.resize(3, 27, 5);
+  kernels::CandidateResult r;
+  r.n_edges = 3;
+  r.chosen = 1;
+  for (int m = 0; m < FEAPREP_EDGES_TRIED; ++m) {
+    r.slot[m] = 7 - m;
+    r.dvol[m] = -0.25 * m;
+    r.zones_ok[m] = static_cast<std::uint8_t>(m % 3);
+  }
+  L.set_result(2, r);
+  L.set_result(0, kernels::CandidateResult{});
+  const kernels::CandidateResult back = L.result(2);
+  EXPECT_EQ(back.n_edges, 3);
+  EXPECT_EQ(back.chosen, 1);
+  EXPECT_EQ(back.dest(), 6);
+  for (int m = 0; m < FEAPREP_EDGES_TRIED; ++m) {
+    EXPECT_EQ(back.slot[m], 7 - m);
+    EXPECT_EQ(back.dvol[m], -0.25 * m);
+    EXPECT_EQ(back.zones_ok[m], m % 3);
+  }
+  EXPECT_EQ(L.result(0).chosen, -1);
+  // growing keeps the alignment; an empty array is still a valid pointer (a device may wrap it)
+  L.resize(1000, 100000, 0);
+  EXPECT_TRUE(page_aligned(L.ring.data()));
+  EXPECT_NE(L.zone_id.data(), nullptr);
+}
+
+}  // namespace
+}  // namespace feaprep
