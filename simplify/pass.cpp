@@ -40,6 +40,18 @@ void collapse_triangles(const Mesh& m, const Candidate& c, const Mesh::HalfedgeH
   }
 }
 
+// Starts fetching what the apply step reads of candidate g: its results, ring and zones.
+void prefetch_candidate(const kernels::PassLayout& L, long g) {
+  const long e = FEAPREP_EDGES_TRIED * g;
+  __builtin_prefetch(&L.n_edges[g]);
+  __builtin_prefetch(&L.chosen[g]);
+  __builtin_prefetch(&L.slot[e]);
+  __builtin_prefetch(&L.dvol[e]);
+  __builtin_prefetch(&L.zones_ok[e]);
+  __builtin_prefetch(&L.ring[L.ring_begin[g]]);
+  __builtin_prefetch(&L.zone_id[L.zone_begin[g]]);
+}
+
 // The ring of c is about to change: its vertices may be removable again.
 void unstick_ring(PassState* st, const Candidate& c, const Mesh::HalfedgeHandle* h) {
   const Mesh& m = st->s->mesh;
@@ -98,15 +110,19 @@ void apply_candidates(PassState* st, const SimplifyOptions& options, const PassC
   std::vector<TriRef> fresh;
   std::vector<int> zone_slot;
   Mesh::FaceHandle replaced[FEAPREP_MAX_VALENCE];
-  for (const long ci : which) {
+  const kernels::PassLayout& L = pc.layout;
+  for (size_t w = 0; w < which.size(); ++w) {
+    const long ci = which[w];
     const Candidate& c = pc.list[ci];
+    // A candidate's results and data sit in the layout's arrays, one cache line or more in
+    // each, in row order, not in this order: fetch them for a candidate a few ahead.
+    if (w + 4 < which.size()) prefetch_candidate(L, pc.list[which[w + 4]].at);
     if (options.target_faces > 0 && st->live_faces - scope->faces_removed <= options.target_faces) {
       res.target_reached = true;
       break;
     }
     // a tetrahedron is as simple as a closed surface gets
     if (st->live_vertices - scope->vertices_removed <= 4) break;
-    const kernels::PassLayout& L = pc.layout;
     const kernels::CandidateResult r = L.result(c.at);
     const Mesh::HalfedgeHandle* h = &pc.ring_he[c.he_begin];
     const int z0 = L.zone_begin[c.at], nz = L.zone_count(c.at);
