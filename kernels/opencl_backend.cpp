@@ -179,6 +179,10 @@ class OpenClBackend final : public Backend {
     threads_ = cpu_->threads_used();
     limit_ = std::min<size_t>(device.getInfo<CL_DEVICE_MAX_MEM_ALLOC_SIZE>(), buffer_limit_from_env());
     chunk_ = (device.getInfo<CL_DEVICE_TYPE>() & CL_DEVICE_TYPE_GPU) ? 64 : 256;
+    // In place only where the device shares the host's memory (PoCL on the CPU): a discrete
+    // GPU would allocate and fill a device copy of every wrapped array, every pass, where the
+    // backend's own buffers are reused.
+    unified_ = device.getInfo<CL_DEVICE_HOST_UNIFIED_MEMORY>() == CL_TRUE;
     std::string options = "-cl-std=CL1.2";
     // PoCL's clang takes __builtin_prefetch (its OpenCL prefetch() does nothing); the zone
     // kernels fetch the zone table ahead with it, as the CPU backend does
@@ -251,8 +255,9 @@ class OpenClBackend final : public Backend {
 
   // T: the device's real (double, or float for the float build). The pass is cut into parts
   // (runs of candidates, laid out side by side) and the parts into batches whose buffers fit
-  // the device. A pass that is one batch in double (nearly always: a first pass on the large
-  // part is one) runs in place: the device reads and writes the layout's own arrays.
+  // the device. On a device in host memory, a pass that is one batch in double (nearly always:
+  // a first pass on the large part is one) runs in place: the device reads and writes the
+  // layout's own arrays.
   template <class T>
   void run(PassLayout* layout, const ZoneTable& zones, const EvalOptions& options) {
     const PassLayout& L = *layout;
@@ -301,7 +306,7 @@ class OpenClBackend final : public Backend {
       }
       if (p1 == p0)  // one part alone is over the limit (a candidate with too many zones)
         throw cl::Error(CL_MEM_OBJECT_ALLOCATION_FAILURE, "a candidate too large for the device's buffers");
-      const bool in_place = std::is_same_v<T, double> && p0 == 0 && p1 == parts.size();
+      const bool in_place = unified_ && std::is_same_v<T, double> && p0 == 0 && p1 == parts.size();
       run_batch<T>(layout, zones, options, &parts[p0], &parts[0] + p1, n, ring, zone, split, item, in_place);
       p0 = p1;
     }
@@ -524,6 +529,7 @@ class OpenClBackend final : public Backend {
   std::string name_, notice_;
   bool fp64_ = true;  // double build; false: the float build, confirmed on the host
   int chunk_ = 256;  // zones per work-item of a split candidate
+  bool unified_ = false;  // the device works in host memory (CL_DEVICE_HOST_UNIFIED_MEMORY)
   int threads_ = 1;  // host threads for laying out and reading back
   size_t limit_ = SIZE_MAX;  // largest buffer (buffer_limit_from_env)
   cl::Context ctx_;
