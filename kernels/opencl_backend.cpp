@@ -315,10 +315,13 @@ class OpenClBackend final : public Backend {
   // A device buffer around a host array (CL_MEM_USE_HOST_PTR), for one batch: created after
   // the host has written the array (it is then the buffer's content) and released when the
   // batch is done, so the host never writes it while the device may hold it.
-  template <class A>
-  cl::Buffer wrap(A& a, cl_mem_flags access) {
-    using T = std::remove_reference_t<decltype(a[0])>;
-    return cl::Buffer(ctx_, access | CL_MEM_USE_HOST_PTR, std::max<size_t>(1, a.size()) * sizeof(T), a.data());
+  template <class T>
+  static size_t wrapped_bytes(const HostArray<T>& a) {
+    return std::max<size_t>(1, a.size()) * sizeof(T);  // (an empty array still wraps one element)
+  }
+  template <class T>
+  cl::Buffer wrap(HostArray<T>& a, cl_mem_flags access) {
+    return cl::Buffer(ctx_, access | CL_MEM_USE_HOST_PTR, wrapped_bytes(a), a.data());
   }
 
   // One batch: lay its parts out (or use the layout in place), queue every launch, read back.
@@ -458,12 +461,12 @@ class OpenClBackend final : public Backend {
         void* host;
         size_t bytes;
       };
-      const Out outs[] = {{r_n_edges, L.n_edges.data(), std::max<size_t>(1, n) * sizeof(int)},
-                          {r_slot, L.slot.data(), std::max<size_t>(1, L.slot.size()) * sizeof(int)},
-                          {r_dvol, L.dvol.data(), std::max<size_t>(1, L.dvol.size()) * sizeof(double)},
-                          {r_zones_ok, L.zones_ok.data(), std::max<size_t>(1, L.zones_ok.size())},
-                          {r_chosen, L.chosen.data(), std::max<size_t>(1, n) * sizeof(int)},
-                          {r_zone_face, L.zone_face.data(), std::max<size_t>(1, zone_total) * sizeof(int)}};
+      const Out outs[] = {{r_n_edges, L.n_edges.data(), wrapped_bytes(L.n_edges)},
+                          {r_slot, L.slot.data(), wrapped_bytes(L.slot)},
+                          {r_dvol, L.dvol.data(), wrapped_bytes(L.dvol)},
+                          {r_zones_ok, L.zones_ok.data(), wrapped_bytes(L.zones_ok)},
+                          {r_chosen, L.chosen.data(), wrapped_bytes(L.chosen)},
+                          {r_zone_face, L.zone_face.data(), wrapped_bytes(L.zone_face)}};
       std::vector<void*> mapped;
       for (const Out& o : outs) mapped.push_back(queue_.enqueueMapBuffer(o.buf, CL_FALSE, CL_MAP_READ, 0, o.bytes));
       queue_.finish();

@@ -55,6 +55,7 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vec
   // (2) rows by valence, each in candidate order, one after another in the layout; offsets
   kernels::PassLayout& L = out->layout;
   std::vector<int> row_of_valence(FEAPREP_MAX_VALENCE + 1, -1);
+  long ring_total = 0, zone_total = 0;
   for (long i = 0; i < count; ++i) {
     Candidate& c = out->list[i];
     if (row_of_valence[c.n] < 0) {
@@ -63,6 +64,8 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vec
       L.rows.back().valence = c.n;
     }
     ++L.rows[row_of_valence[c.n]].count;
+    ring_total += 3 * c.n;
+    zone_total += n_zones[i];
   }
   int first = 0;
   for (auto& row : L.rows) {
@@ -82,11 +85,6 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vec
       he_total += c.n;
     }
     out->ring_he.resize(he_total);
-  }
-  long ring_total = 0, zone_total = 0;
-  for (long g = 0; g < count; ++g) {
-    ring_total += 3 * out->list[at_layout[g]].n;
-    zone_total += n_zones[at_layout[g]];
   }
   FEAPREP_ASSERT(ring_total < (1L << 31) && zone_total < (1L << 31));
   L.resize(count, ring_total, zone_total);
