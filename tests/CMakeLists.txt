@@ -30,7 +30,8 @@ add_executable(unit_tests
   simplify/simplify_test.cpp
   simplify/independent_set_test.cpp
   simplify/batch_test.cpp
-  common/counting_sort_test.cpp)
+  common/counting_sort_test.cpp
+  common/parallel_for_test.cpp)
 target_include_directories(unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(unit_tests PRIVATE feaprep_simplify GTest::gtest_main)
 target_compile_definitions(unit_tests PRIVATE FEAPREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
