@@ -68,7 +68,7 @@ class LoopPool {
         busy_.store(false, std::memory_order_release);
         return false;
       }
-      placed_for_ = -1;  // place the new helper too
+      placed_caller_ = -1;  // place the new helper too
     }
     place_helpers(helpers);
     task_ = &work;
@@ -105,14 +105,14 @@ class LoopPool {
   // helpers are kept off the caller's CPU while there is a CPU for each thread; with more
   // threads than CPUs they go where the scheduler puts them.
   void place_helpers(int helpers) {
-    cpu_set_t cpus;
     const int caller = sched_getcpu();
-    if (caller < 0 || sched_getaffinity(0, sizeof cpus, &cpus) != 0) return;
-    const bool apart = helpers < CPU_COUNT(&cpus);  // a CPU for each thread
-    const int key = apart ? caller : -2;
-    if (key == placed_for_) return;  // placed so already (one system call per helper otherwise)
-    placed_for_ = key;
-    if (apart) CPU_CLR(caller, &cpus);
+    // placed so already: no system call (nearly every loop, the caller staying on its CPU)
+    if (caller < 0 || (caller == placed_caller_ && helpers == placed_helpers_)) return;
+    cpu_set_t cpus;
+    if (sched_getaffinity(0, sizeof cpus, &cpus) != 0) return;
+    placed_caller_ = caller;
+    placed_helpers_ = helpers;
+    if (helpers < CPU_COUNT(&cpus)) CPU_CLR(caller, &cpus);  // a CPU for each thread
     for (pthread_t h : helpers_) pthread_setaffinity_np(h, sizeof cpus, &cpus);
   }
 
@@ -141,7 +141,8 @@ class LoopPool {
   const pid_t pid_ = getpid();
   std::atomic<bool> busy_{false};
   std::vector<pthread_t> helpers_;  // grown on demand, detached
-  int placed_for_ = -1;             // the helpers are kept off this CPU (-2: free, -1: not placed)
+  int placed_caller_ = -1;          // the caller's CPU and the loop's helpers when the helpers
+  int placed_helpers_ = 0;          // were last placed (-1: not placed)
   const std::function<void()>* task_ = nullptr;
   std::atomic<std::uint64_t> state_{0};
   std::mutex mutex_;
