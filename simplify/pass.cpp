@@ -106,7 +106,6 @@ void apply_candidates(PassState* st, const SimplifyOptions& options, const PassC
   Surface& s = *st->s;
   Mesh& m = s.mesh;
   PassResult& res = scope->res;
-  GridScratch* scratch = &st->scratch[scope->pool];
   std::vector<TriRef> fresh;
   std::vector<int> zone_slot;
   Mesh::FaceHandle replaced[FEAPREP_MAX_VALENCE];
@@ -152,7 +151,7 @@ void apply_candidates(PassState* st, const SimplifyOptions& options, const PassC
       }
       if (!refusal && !is_flat) {
         collapse_triangles(m, c, h, j, &fresh);
-        if (new_faces_intersect(m, st->query_grid(), scratch, fresh, replaced, nf, st->eps)) refusal = 3;
+        if (new_faces_intersect(m, st->query_grid(), fresh, replaced, nf, st->eps)) refusal = 3;
       }
       if (refusal) {
         if (!first_refusal) first_refusal = refusal;
@@ -202,7 +201,7 @@ void apply_candidates(PassState* st, const SimplifyOptions& options, const PassC
           continue;
         if (!is_flat) {
           collapse_triangles(m, c, h, j, &fresh);
-          if (new_faces_intersect(m, st->query_grid(), scratch, fresh, replaced, nf, st->eps)) continue;
+          if (new_faces_intersect(m, st->query_grid(), fresh, replaced, nf, st->eps)) continue;
         }
         scope->delta += extra[x].dv;
         unstick_ring(st, c, h);

@@ -52,7 +52,6 @@ struct PassState {
   // (curvature order) builds it after they are applied.
   FaceGrid grid;
   bool grid_ready = false;
-  GridScratch scratch[FaceGrid::kPools];  // per apply scope (ApplyScope::pool)
   VolumeBudget volume;
   std::vector<long> region_faces;  // live faces per region (a region never loses its last)
   kernels::EvalOptions eval;
@@ -85,13 +84,13 @@ struct PassState {
 // The books of one stretch of the apply phase: the whole pass, or one of the two halves of the
 // surface that are applied side by side (pass.cpp, step 4). A scope admits a removal only
 // within its own share of the volume budget and of each region's faces, and keeps its own
-// counts, grid pool and query scratch; run_pass merges them when the stretch is done.
+// counts and grid pool; run_pass merges them when the stretch is done.
 struct ApplyScope {
   double lo = 0, hi = 0, delta = 0;  // volume change of this scope: lo <= delta <= hi
   std::vector<long> quota;           // per region: faces this scope may still delete
   std::vector<long> deleted;         // per region: faces it deleted
   long faces_removed = 0, vertices_removed = 0;
-  int pool = 0;                      // grid pool and scratch of this scope
+  int pool = 0;                      // grid pool of this scope
   PassResult res;
   bool admits(double dv) const { return delta + dv >= lo && delta + dv <= hi; }
 };

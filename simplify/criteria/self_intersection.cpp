@@ -363,9 +363,13 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads) {
 }
 
 void FaceGrid::cell_range(const Vec3& lo, const Vec3& hi, int* c0, int* c1) const {
+  // clamped before the conversion: a box far outside the grid must not overflow an int
+  auto cell = [&](double x, int c) {
+    return static_cast<int>(std::clamp(std::floor((x - origin_[c]) * inv_cell_), 0.0, dim_[c] - 1.0));
+  };
   for (int c = 0; c < 3; ++c) {
-    c0[c] = std::clamp(static_cast<int>(std::floor((lo[c] - origin_[c]) * inv_cell_)), 0, dim_[c] - 1);
-    c1[c] = std::clamp(static_cast<int>(std::floor((hi[c] - origin_[c]) * inv_cell_)), 0, dim_[c] - 1);
+    c0[c] = cell(lo[c], c);
+    c1[c] = cell(hi[c], c);
   }
 }
 
@@ -408,8 +412,7 @@ bool ring_is_flat(const Vec3& v, const Vec3* ring, int n, double eps) {
   return true;
 }
 
-bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, GridScratch* scratch,
-                         const std::vector<TriRef>& fresh, const Mesh::FaceHandle* replaced, int n_replaced,
+bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, const std::vector<TriRef>& fresh, const Mesh::FaceHandle* replaced, int n_replaced,
                          double eps) {
   const size_t nt = std::min<size_t>(fresh.size(), FEAPREP_MAX_VALENCE);
   Plane plane[FEAPREP_MAX_VALENCE];
@@ -434,8 +437,7 @@ bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, GridScratch* scrat
     hi.maximize(box[t][1]);
   }
   bool hit = false;
-  grid.for_each_near(lo, hi, scratch, [&](const BoxedFace& bf) {
-    if (hit) return true;
+  grid.for_each_near(lo, hi, [&](const BoxedFace& bf) {
     // the grid's copy of the box against each new face's box, before touching the mesh
     bool any = false;
     for (size_t t = 0; t < nt && !any; ++t) {
@@ -446,9 +448,9 @@ bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, GridScratch* scrat
     if (!any) return false;
     const int fi = bf.face;
     const Mesh::FaceHandle f(fi);
-    if (m.status(f).deleted()) return true;
+    if (m.status(f).deleted()) return false;
     for (int r = 0; r < n_replaced; ++r)
-      if (replaced[r] == f) return true;
+      if (replaced[r] == f) return false;
     TriRef other;
     auto he = m.halfedge_handle(f);
     for (int k = 0; k < 3; ++k, he = m.next_halfedge_handle(he)) {
@@ -462,7 +464,7 @@ bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, GridScratch* scrat
       fhi.maximize(other.p[c]);
     }
     if (flo[0] > hi[0] || flo[1] > hi[1] || flo[2] > hi[2] || fhi[0] < lo[0] || fhi[1] < lo[1] || fhi[2] < lo[2])
-      return true;
+      return false;
     bool planed = false;
     Plane other_plane;
     for (size_t t = 0; t < nt; ++t) {
@@ -476,10 +478,10 @@ bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, GridScratch* scrat
       }
       if (conflict(fresh[t], plane[t], other, other_plane, eps)) {
         hit = true;
-        return true;
+        return true;  // stop the walk
       }
     }
-    return true;
+    return false;
   });
   return hit;
 }

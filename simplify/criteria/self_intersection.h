@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -69,13 +70,6 @@ class NodePool {
   size_t size_ = 0;
 };
 
-// Per-caller state of grid queries (which faces this query has seen), so that callers working
-// on disjoint parts of the surface can query side by side.
-struct GridScratch {
-  std::vector<std::uint32_t> stamp;  // per face: last query that saw it
-  std::uint32_t query = 0;
-};
-
 class FaceGrid {
  public:
   // Faces added by different callers side by side go to different pools (0 .. kPools-1).
@@ -97,16 +91,20 @@ class FaceGrid {
   // The cell boundary nearest to coordinate x along axis (callers that add side by side split
   // the surface there, so that no cell is written by two of them).
   double cell_boundary(int axis, double x) const;
-  // Calls fn(const BoxedFace&) for the indexed faces whose current box overlaps [lo, hi],
-  // until it returns true once per face (fn returns false when a finer box test rejects that
-  // copy). Stale copies are skipped by their version, so fn reads only faces that lie where
-  // their box says: faces that the other side of a split pass is changing lie on that side and
-  // are never read (no data race).
+  // Calls fn(const BoxedFace&) for each indexed face whose current box overlaps [lo, hi], once
+  // (more often only for a box whose lower corner lies on a cell boundary to within rounding:
+  // twice per such axis), until fn returns true. Stale copies are skipped by their version, so fn reads only faces that lie
+  // where their box says: faces that the other side of a split pass is changing lie on that
+  // side and are never read (no data race). Reads only, so any number of callers may query
+  // side by side.
   template <class Fn>
-  void for_each_near(const Vec3& lo, const Vec3& hi, GridScratch* scratch, Fn&& fn) const;
+  void for_each_near(const Vec3& lo, const Vec3& hi, Fn&& fn) const;
 
  private:
   void cell_range(const Vec3& lo, const Vec3& hi, int* c0, int* c1) const;
+  // Lower bound, in float, of the coordinates along `axis` that fall in cells >= c (a little
+  // low: see for_each_near).
+  float cell_floor(int axis, int c) const;
   long cell_index(int x, int y, int z) const { return (static_cast<long>(z) * dim_[1] + y) * dim_[0] + x; }
   static BoxedFace boxed(const Mesh& m, Mesh::FaceHandle f);
   static BoxedFace boxed(int face, const Vec3& a, const Vec3& b, const Vec3& c);
@@ -144,33 +142,57 @@ class FaceGrid {
   NodePool pools_[kPools];                 // overflow nodes, by the pool their adder used
 };
 
+inline float FaceGrid::cell_floor(int axis, int c) const {
+  // cell_range puts x in a cell >= c when floor((x - origin) / cell) >= c; that can hold a few
+  // double roundings below origin + c * cell, far less than the slack here
+  const double t = origin_[axis] + c * cell_;
+  const double low = t - 1e-9 * (std::fabs(origin_[axis]) + std::fabs(t));
+  float f = static_cast<float>(low);
+  if (f > low) f = std::nextafter(f, -INFINITY);
+  return f;
+}
+
+// A face's copies sit in every cell its box overlaps, so a query that covers several of those
+// cells meets several copies. Each face is reported from one cell only: the first cell of the
+// query that holds it, the one at max(face cell, query cell) per axis (cells are monotone in
+// the coordinate). Along an axis where the visited cell is past the query's first, that means
+// the face's box starts in this cell: box.lo >= the cell's lower bound. That bound is taken a
+// little low (cell_floor), so that rounding can only report a face twice (per axis), never not
+// at all.
+// The tests are plain comparisons and-ed together, not branches: most copies fail one of them,
+// and which one is unpredictable.
 template <class Fn>
-void FaceGrid::for_each_near(const Vec3& lo, const Vec3& hi, GridScratch* scratch, Fn&& fn) const {
+void FaceGrid::for_each_near(const Vec3& lo, const Vec3& hi, Fn&& fn) const {
   int c0[3], c1[3];
   cell_range(lo, hi, c0, c1);
-  std::vector<std::uint32_t>& stamp = scratch->stamp;
-  if (++scratch->query == 0) {
-    std::fill(stamp.begin(), stamp.end(), 0u);
-    scratch->query = 1;
+  float qlo[3], qhi[3];
+  for (int k = 0; k < 3; ++k) {  // the query box in float, rounded outward
+    qlo[k] = static_cast<float>(lo[k]);
+    if (qlo[k] > lo[k]) qlo[k] = std::nextafter(qlo[k], -INFINITY);
+    qhi[k] = static_cast<float>(hi[k]);
+    if (qhi[k] < hi[k]) qhi[k] = std::nextafter(qhi[k], INFINITY);
   }
-  const std::uint32_t q = scratch->query;
-  auto visit = [&](const BoxedFace& b) {
-    if (b.lo[0] > hi[0] || b.lo[1] > hi[1] || b.lo[2] > hi[2] || b.hi[0] < lo[0] || b.hi[1] < lo[1] ||
-        b.hi[2] < lo[2])
-      return;
-    if (b.version != version(b.face)) return;  // a stale copy
-    if (b.face >= static_cast<int>(stamp.size())) stamp.resize(b.face + 4096, 0u);
-    if (stamp[b.face] == q) return;
-    if (!fn(b)) return;  // the caller's box filter said no: another copy may still say yes
-    stamp[b.face] = q;
+  float from[3];  // per axis: a copy is reported here when its box.lo >= from
+  auto report = [&](const BoxedFace& b) {
+    const bool take = (b.lo[0] <= qhi[0]) & (b.lo[1] <= qhi[1]) & (b.lo[2] <= qhi[2]) & (b.hi[0] >= qlo[0]) &
+                      (b.hi[1] >= qlo[1]) & (b.hi[2] >= qlo[2]) & (b.lo[0] >= from[0]) & (b.lo[1] >= from[1]) &
+                      (b.lo[2] >= from[2]);
+    return take && b.version == version(b.face) && fn(b);
   };
-  for (int z = c0[2]; z <= c1[2]; ++z)
-    for (int y = c0[1]; y <= c1[1]; ++y)
+  for (int z = c0[2]; z <= c1[2]; ++z) {
+    from[2] = z == c0[2] ? -INFINITY : cell_floor(2, z);
+    for (int y = c0[1]; y <= c1[1]; ++y) {
+      from[1] = y == c0[1] ? -INFINITY : cell_floor(1, y);
       for (int x = c0[0]; x <= c1[0]; ++x) {
+        from[0] = x == c0[0] ? -INFINITY : cell_floor(0, x);
         const long c = cell_index(x, y, z);
-        for (int i = start_[c]; i < start_[c + 1]; ++i) visit(items_[i]);
-        for (int n = head_[c]; n >= 0; n = node(n).second) visit(node(n).first);
+        for (int i = start_[c]; i < start_[c + 1]; ++i)
+          if (report(items_[i])) return;
+        for (int n = head_[c]; n >= 0; n = node(n).second)
+          if (report(node(n).first)) return;
       }
+    }
+  }
 }
 
 // True when v and its ring u_0..u_{n-1} lie in one plane (within eps). Then a removal whose
@@ -182,8 +204,7 @@ bool ring_is_flat(const Vec3& v, const Vec3* ring, int n, double eps);
 
 // Do the new triangles (vertex ids into m) cut any live face of m other than those in
 // `replaced` (the faces they replace), or each other?
-bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, GridScratch* scratch,
-                         const std::vector<TriRef>& fresh, const Mesh::FaceHandle* replaced, int n_replaced,
+bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, const std::vector<TriRef>& fresh, const Mesh::FaceHandle* replaced, int n_replaced,
                          double eps);
 
 }  // namespace feaprep

@@ -2,7 +2,13 @@
 // triangles drawn in a comment.
 #include <gtest/gtest.h>
 
+#include <map>
+#include <random>
+#include <string>
+
 #include "simplify/criteria/self_intersection.h"
+#include "simplify/mesh_io.h"
+#include "simplify/validate.h"
 
 namespace feaprep {
 namespace {
@@ -52,6 +58,155 @@ TEST(SelfIntersection, SharedCorner) {
   EXPECT_FALSE(triangles_conflict(a, apart, 1e-9));
   EXPECT_TRUE(triangles_conflict(a, pierce, 1e-9));
   EXPECT_FALSE(triangles_conflict(a, above, 1e-9));
+}
+
+// ---- FaceGrid queries: what for_each_near reports against a scan of every face ----
+
+using Box = std::array<Vec3, 2>;
+
+bool overlaps(const Box& a, const Vec3& lo, const Vec3& hi) {
+  for (int k = 0; k < 3; ++k)
+    if (a[0][k] > hi[k] || a[1][k] < lo[k]) return false;
+  return true;
+}
+
+Box box_of(const Vec3& a, const Vec3& b, const Vec3& c) {
+  Box x = {a, a};
+  x[0].minimize(b);
+  x[0].minimize(c);
+  x[1].maximize(b);
+  x[1].maximize(c);
+  return x;
+}
+
+// fandisk with the current box of every face (the grid's copies must follow add and retire)
+struct GridCase {
+  Surface s;
+  std::vector<Box> box;  // per face idx
+  std::vector<bool> gone;
+  FaceGrid grid;
+  GridCase() {
+    build_surface(read_soup(std::string(FEAPREP_SOURCE_DIR) + "/tests/data/parts/fandisk.obj"), &s);
+    const Mesh& m = s.mesh;
+    for (auto f : m.faces()) {
+      auto it = m.cfv_begin(f);
+      const Vec3 a = m.point(*it++), b = m.point(*it++), c = m.point(*it);
+      box.push_back(box_of(a, b, c));
+    }
+    gone.assign(box.size(), false);
+    grid.build(m, 2 * static_cast<long>(m.n_faces()) + 4096, 1);
+  }
+  // Queries [lo, hi]: every face whose box overlaps it is reported, no face twice but at a
+  // cell boundary (counted in *twice), none that is gone or lies elsewhere.
+  void check(const Vec3& lo, const Vec3& hi, long* twice) {
+    std::map<int, int> seen;
+    grid.for_each_near(lo, hi, [&](const BoxedFace& b) {
+      ++seen[b.face];
+      return false;
+    });
+    const double tol = 1e-6 * (hi - lo).norm() + 1e-6;  // the grid's float boxes, rounded outward
+    const Vec3 slack(tol, tol, tol);
+    for (size_t f = 0; f < box.size(); ++f) {
+      const auto it = seen.find(static_cast<int>(f));
+      const int n = it == seen.end() ? 0 : it->second;
+      if (gone[f]) {
+        EXPECT_EQ(n, 0) << "face " << f << " was retired";
+        continue;
+      }
+      if (overlaps(box[f], lo, hi)) {
+        EXPECT_GE(n, 1) << "face " << f << " overlaps the query but was not reported";
+      }
+      if (n > 0) {
+        EXPECT_TRUE(overlaps(box[f], lo - slack, hi + slack)) << "face " << f << " is not near the query";
+      }
+      EXPECT_LE(n, 8) << "face " << f;  // twice per axis, at most, on cell boundaries
+      if (n > 1) ++*twice;
+    }
+  }
+};
+
+// Random boxes, from smaller than a face to a quarter of the part, around random vertices.
+TEST(FaceGrid, ReportsEveryOverlappingFace) {
+  GridCase g;
+  const Mesh& m = g.s.mesh;
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> vertex(0, static_cast<int>(m.n_vertices()) - 1);
+  std::uniform_real_distribution<double> size(0.001, 1.0);
+  long twice = 0, reported = 0;
+  for (int q = 0; q < 300; ++q) {
+    const Vec3 c = m.point(Mesh::VertexHandle(vertex(rng)));
+    const Vec3 half(size(rng), size(rng), size(rng));
+    g.check(c - half, c + half, &twice);
+    g.grid.for_each_near(c - half, c + half, [&](const BoxedFace&) { return ++reported, false; });
+  }
+  EXPECT_GT(reported, 10000);  // the queries did find faces
+  EXPECT_LE(twice, reported / 1000);
+}
+
+// Faces and queries whose corners lie exactly on cell boundaries, where the choice of the one
+// cell that reports a face is decided by rounding.
+TEST(FaceGrid, BoxesOnCellBoundaries) {
+  GridCase g;
+  const Mesh& m = g.s.mesh;
+  long twice = 0;
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> face(0, static_cast<int>(m.n_faces()) - 1);
+  for (int i = 0; i < 400; ++i) {
+    const int f = face(rng);
+    const Vec3 p = m.point(Mesh::VertexHandle(face(rng) % static_cast<int>(m.n_vertices())));
+    Vec3 a, b, c;
+    for (int k = 0; k < 3; ++k) {
+      a[k] = g.grid.cell_boundary(k, p[k]);
+      b[k] = g.grid.cell_boundary(k, p[k] + 0.3);
+      c[k] = k == 0 ? a[k] : b[k];
+    }
+    g.grid.add(Mesh::FaceHandle(f), a, b, c, 0);
+    g.box[f] = box_of(a, b, c);
+  }
+  for (int q = 0; q < 300; ++q) {
+    const Vec3 p = m.point(Mesh::VertexHandle(face(rng) % static_cast<int>(m.n_vertices())));
+    Vec3 lo, hi;
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = g.grid.cell_boundary(k, p[k]);
+      hi[k] = g.grid.cell_boundary(k, p[k] + 0.2 * (q % 4));
+    }
+    g.check(lo, hi, &twice);
+  }
+}
+
+// Moved faces are found where they now are and not where they were; retired ones not at all.
+TEST(FaceGrid, FollowsChangedAndRetiredFaces) {
+  GridCase g;
+  const Mesh& m = g.s.mesh;
+  for (size_t f = 0; f < g.box.size(); f += 3) {
+    if (f % 2) {
+      g.grid.retire(Mesh::FaceHandle(static_cast<int>(f)));
+      g.gone[f] = true;
+    } else {
+      // onto a vertex some way off (a collapse moves faces onto existing vertices)
+      const Vec3 a = m.point(Mesh::VertexHandle(static_cast<int>((7 * f) % m.n_vertices())));
+      const Vec3 b = a + Vec3(0.05, 0, 0), c = a + Vec3(0, 0.05, 0.02);
+      g.grid.add(Mesh::FaceHandle(static_cast<int>(f)), a, b, c, 1 + static_cast<int>(f % 2));
+      g.box[f] = box_of(a, b, c);
+    }
+  }
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> vertex(0, static_cast<int>(m.n_vertices()) - 1);
+  long twice = 0;
+  for (int q = 0; q < 300; ++q) {
+    const Vec3 c = m.point(Mesh::VertexHandle(vertex(rng)));
+    const Vec3 half(0.1, 0.15, 0.2);
+    g.check(c - half, c + half, &twice);
+  }
+  EXPECT_LE(twice, 5);
+}
+
+// The walk stops as soon as the callback says so.
+TEST(FaceGrid, StopsWhenAsked) {
+  GridCase g;
+  int calls = 0;
+  g.grid.for_each_near(Vec3(-1e9, -1e9, -1e9), Vec3(1e9, 1e9, 1e9), [&](const BoxedFace&) { return ++calls, true; });
+  EXPECT_EQ(calls, 1);
 }
 
 }  // namespace
