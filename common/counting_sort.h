@@ -30,23 +30,45 @@ void counting_sort_in_parts(long n, long n_keys, int parts, int threads, KeysOf&
     *e = n * (p + 1) / parts;
   };
   next->resize(parts);
-  for (auto& count : *next) count.assign(n_keys, 0);
   parallel_for(parts, threads, 1, [&](long p) {
     long b, e;
     range(p, &b, &e);
     std::vector<int>& count = (*next)[p];
+    count.assign(n_keys, 0);
     for (long i = b; i < e; ++i) keys_of(i, [&](long k) { ++count[k]; });
   });
-  start->assign(n_keys + 1, 0);
-  int run = 0;
-  for (long k = 0; k < n_keys; ++k) {
-    (*start)[k] = run;
-    for (int p = 0; p < parts; ++p) {
-      const int c = (*next)[p][k];
-      (*next)[p][k] = run;
-      run += c;
+  // The places: key after key, and within a key part after part. With many keys this runs in
+  // blocks of keys side by side: each block's total first, then the blocks' offsets in order,
+  // then each block's keys from its offset (the same integers as one run through all keys).
+  start->resize(n_keys + 1);
+  const long blocks = n_keys < 262144 ? 1 : std::clamp<long>(threads, 1, 8);
+  std::vector<long> offset(blocks + 1, 0);
+  auto block_keys = [&](long blk, long* kb, long* ke) {
+    *kb = n_keys * blk / blocks;
+    *ke = n_keys * (blk + 1) / blocks;
+  };
+  parallel_for(blocks, threads, 1, [&](long blk) {
+    long kb, ke, total = 0;
+    block_keys(blk, &kb, &ke);
+    for (const auto& count : *next)
+      for (long k = kb; k < ke; ++k) total += count[k];
+    offset[blk + 1] = total;
+  });
+  for (long blk = 0; blk < blocks; ++blk) offset[blk + 1] += offset[blk];
+  parallel_for(blocks, threads, 1, [&](long blk) {
+    long kb, ke;
+    block_keys(blk, &kb, &ke);
+    int run = static_cast<int>(offset[blk]);
+    for (long k = kb; k < ke; ++k) {
+      (*start)[k] = run;
+      for (int p = 0; p < parts; ++p) {
+        const int c = (*next)[p][k];
+        (*next)[p][k] = run;
+        run += c;
+      }
     }
-  }
+  });
+  const int run = static_cast<int>(offset[blocks]);
   (*start)[n_keys] = run;
   size_output(run);
   parallel_for(parts, threads, 1, [&](long p) {

@@ -15,8 +15,8 @@ namespace {
 struct Sorted {
   std::vector<int> start, items;
 };
-Sorted sort_in_parts(const std::vector<std::vector<int>>& keys, long n_keys, int parts, int threads) {
-  Sorted s;
+Sorted sort_in_parts(const std::vector<std::vector<int>>& keys, long n_keys, int parts, int threads,
+                     Sorted s = {}) {  // s: reused (its old contents must not leak through)
   std::vector<std::vector<int>> scratch;
   counting_sort_in_parts(
       static_cast<long>(keys.size()), n_keys, parts, threads,
@@ -28,10 +28,11 @@ Sorted sort_in_parts(const std::vector<std::vector<int>>& keys, long n_keys, int
   return s;
 }
 
-TEST(CountingSort, StableAndTheSameForAnyNumberOfParts) {
+// Random items with 0 to 2 keys each against a stable sort of (key, item) pairs. Many keys
+// (from 262,144) take the path that places the keys in blocks side by side.
+void check_against_stable_sort(long n_items, long n_keys) {
   std::mt19937 rng(7);
-  const long n_keys = 97;
-  std::vector<std::vector<int>> keys(5000);
+  std::vector<std::vector<int>> keys(n_items);
   for (auto& k : keys) {
     const int m = static_cast<int>(rng() % 3);
     for (int t = 0; t < m; ++t) k.push_back(static_cast<int>(rng() % n_keys));
@@ -42,16 +43,25 @@ TEST(CountingSort, StableAndTheSameForAnyNumberOfParts) {
     for (int k : keys[i]) pairs.emplace_back(k, static_cast<int>(i));
   std::stable_sort(pairs.begin(), pairs.end(), [](auto& a, auto& b) { return a.first < b.first; });
 
+  Sorted stale;  // a bigger, earlier result to reuse
+  stale.start.assign(n_keys + 50, 12345);
   for (int parts : {1, 2, 3, 4})
-    for (int threads : {1, 2}) {
-      const Sorted s = sort_in_parts(keys, n_keys, parts, threads);
+    for (int threads : {1, 2, 3, 8}) {
+      const Sorted s = sort_in_parts(keys, n_keys, parts, threads, stale);
       ASSERT_EQ(s.start.size(), static_cast<size_t>(n_keys + 1));
       ASSERT_EQ(s.items.size(), pairs.size()) << parts << " parts";
       for (size_t t = 0; t < pairs.size(); ++t) ASSERT_EQ(s.items[t], pairs[t].second) << parts << " parts";
-      for (long k = 0; k < n_keys; ++k)
+      for (long k = 0; k < n_keys; ++k) {
+        ASSERT_LE(s.start[k], s.start[k + 1]);
         for (int at = s.start[k]; at < s.start[k + 1]; ++at) ASSERT_EQ(pairs[at].first, k);
+      }
+      ASSERT_EQ(s.start[n_keys], static_cast<int>(pairs.size()));
     }
 }
+
+TEST(CountingSort, StableAndTheSameForAnyNumberOfParts) { check_against_stable_sort(5000, 97); }
+
+TEST(CountingSort, ManyKeysPlacedInBlocks) { check_against_stable_sort(200000, 300007); }
 
 TEST(CountingSort, NoItemsOrNoKeys) {
   const Sorted none = sort_in_parts({}, 4, 2, 2);
