@@ -412,8 +412,8 @@ bool ring_is_flat(const Vec3& v, const Vec3* ring, int n, double eps) {
   return true;
 }
 
-bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, const std::vector<TriRef>& fresh, const Mesh::FaceHandle* replaced, int n_replaced,
-                         double eps) {
+bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, const std::vector<TriRef>& fresh,
+                         const Mesh::FaceHandle* replaced, int n_replaced, double eps) {
   const size_t nt = std::min<size_t>(fresh.size(), FEAPREP_MAX_VALENCE);
   Plane plane[FEAPREP_MAX_VALENCE];
   for (size_t t = 0; t < nt; ++t) plane[t] = plane_of(fresh[t].p);

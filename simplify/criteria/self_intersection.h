@@ -93,10 +93,10 @@ class FaceGrid {
   double cell_boundary(int axis, double x) const;
   // Calls fn(const BoxedFace&) for each indexed face whose current box overlaps [lo, hi], once
   // (more often only for a box whose lower corner lies on a cell boundary to within rounding:
-  // twice per such axis), until fn returns true. Stale copies are skipped by their version, so fn reads only faces that lie
-  // where their box says: faces that the other side of a split pass is changing lie on that
-  // side and are never read (no data race). Reads only, so any number of callers may query
-  // side by side.
+  // twice per such axis), until fn returns true. Stale copies are skipped by their version, so
+  // fn reads only faces that lie where their box says: faces that the other side of a split
+  // pass is changing lie on that side and are never read (no data race). Reads only, so any
+  // number of callers may query side by side.
   template <class Fn>
   void for_each_near(const Vec3& lo, const Vec3& hi, Fn&& fn) const;
 
@@ -204,7 +204,7 @@ bool ring_is_flat(const Vec3& v, const Vec3* ring, int n, double eps);
 
 // Do the new triangles (vertex ids into m) cut any live face of m other than those in
 // `replaced` (the faces they replace), or each other?
-bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, const std::vector<TriRef>& fresh, const Mesh::FaceHandle* replaced, int n_replaced,
-                         double eps);
+bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, const std::vector<TriRef>& fresh,
+                         const Mesh::FaceHandle* replaced, int n_replaced, double eps);
 
 }  // namespace feaprep
