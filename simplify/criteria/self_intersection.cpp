@@ -314,17 +314,35 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads) {
       &slot_);
   std::vector<BoxedFace>& boxes = boxes_;
   boxes.resize(live.size());
-  parallel_for(static_cast<long>(live.size()), threads, 8192,
-               [&](long i) { boxes[i] = boxed(m, Mesh::FaceHandle(live[i])); });
+  // each face's extent (its box's longest side) goes to a compact array, so that their sum,
+  // the one step here that must run in order (a sum of doubles depends on its order), reads 4
+  // bytes a face rather than the boxes' 32; the bounds are exact in any order, found in parts
+  std::vector<float>& extent = extent_;
+  extent.resize(live.size());
+  parallel_for(static_cast<long>(live.size()), threads, 8192, [&](long i) {
+    const BoxedFace b = boxed(m, Mesh::FaceHandle(live[i]));
+    boxes[i] = b;
+    extent[i] = std::max({b.hi[0] - b.lo[0], b.hi[1] - b.lo[1], b.hi[2] - b.lo[2]});
+  });
   faces_at_build_ = static_cast<long>(boxes.size());
   version_.assign(n_slots, 0u);  // every copy made here is version 0, the current one
-  Vec3 lo(INFINITY, INFINITY, INFINITY), hi(-INFINITY, -INFINITY, -INFINITY);
-  double extent_sum = 0;
-  for (const auto& b : boxes) {
-    lo.minimize(Vec3(b.lo[0], b.lo[1], b.lo[2]));
-    hi.maximize(Vec3(b.hi[0], b.hi[1], b.hi[2]));
-    extent_sum += std::max({b.hi[0] - b.lo[0], b.hi[1] - b.lo[1], b.hi[2] - b.lo[2]});
+  const long n_boxes = static_cast<long>(boxes.size());
+  const int bound_parts = n_boxes < 65536 ? 1 : std::max(1, threads);
+  const std::array<Vec3, 2> empty = {Vec3(INFINITY, INFINITY, INFINITY), Vec3(-INFINITY, -INFINITY, -INFINITY)};
+  std::vector<std::array<Vec3, 2>> bounds(bound_parts, empty);
+  parallel_for(bound_parts, threads, 1, [&](long p) {
+    for (long i = n_boxes * p / bound_parts; i < n_boxes * (p + 1) / bound_parts; ++i) {
+      bounds[p][0].minimize(Vec3(boxes[i].lo[0], boxes[i].lo[1], boxes[i].lo[2]));
+      bounds[p][1].maximize(Vec3(boxes[i].hi[0], boxes[i].hi[1], boxes[i].hi[2]));
+    }
+  });
+  Vec3 lo = empty[0], hi = empty[1];
+  for (const auto& b : bounds) {
+    lo.minimize(b[0]);
+    hi.maximize(b[1]);
   }
+  double extent_sum = 0;
+  for (const float e : extent) extent_sum += e;
   const Vec3 ext = hi - lo;
   double cell = boxes.empty() ? 1.0 : extent_sum / boxes.size();
   // enlarge the cell until the grid is small enough

@@ -136,6 +136,7 @@ class FaceGrid {
   long items_capacity_ = 0;
   std::vector<int> live_, live_start_;     // build's scratch: the live faces
   std::vector<BoxedFace> boxes_;           // build's scratch: their boxes
+  std::vector<float> extent_;              // build's scratch: their boxes' longest sides
   std::vector<std::vector<int>> slot_;     // build's scratch: counts, then next slots, per part
   std::vector<int> head_;                  // overflow: first node per cell, -1 = none
   std::vector<std::uint32_t> version_;     // per face: the version of its current copy
