@@ -9,6 +9,14 @@
 //   <part>/ours_ocl   the same with the OpenCL backend (double) on the first OpenCL device
 //                     (PoCL on this machine; FEAPREP_BENCH_DEVICE picks another); skipped with
 //                     the reason when there is none. The program is built before the timed loop.
+//   <part>/ocl_vs_cpu the OpenCL backend and the CPU backend on all threads in pairs, one after
+//                     the other (CPU first in even rounds, OpenCL first in odd ones),
+//                     FEAPREP_BENCH_PAIRS rounds (default 7) in one repetition: counters
+//                     cpu_over_ocl (median over the rounds of t_cpu / t_ocl; above 1 =
+//                     OpenCL faster) with its min and max, and the two medians. Each pair
+//                     runs within seconds, so the machine's drift over minutes, which moves
+//                     the separate medians above by several percent, cancels in the ratio.
+//                     Its own wall time means nothing (it holds all the rounds).
 //   <part>/meshopt    meshopt_simplify
 //   <part>/openmesh   OpenMesh Decimater (fandisk only: tens of seconds there)
 //   <part>/vtk        vtkDecimatePro
@@ -29,6 +37,7 @@
 // tests/bench/run_bench.sh builds, runs and tabulates (bench_table.py).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -198,6 +207,71 @@ void bm_ours(benchmark::State& state, std::string path, std::string backend_kind
   }
 }
 
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n == 0 ? NAN : (n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]));
+}
+
+void bm_paired(benchmark::State& state, std::string path, int threads) {
+  try {
+    const Part& part = load_part(path);
+    feaprep::SimplifyOptions o;
+    o.zone = kZone;
+    o.zone_relative = true;
+    o.volume_tol = 1.0;
+    o.threads = threads;
+    const auto radii = feaprep::resolve_radii(
+        o, part.report.vertices - part.report.unreferenced_vertices, part.report.bbox_diagonal);
+    std::unique_ptr<feaprep::kernels::Backend> backend[2];  // 0 CPU, 1 OpenCL
+    for (int k = 0; k < 2; ++k) {
+      feaprep::kernels::BackendRequest request;
+      request.kind = k == 0 ? "cpu" : "opencl";
+      request.threads = o.threads;
+      request.device = env_int("FEAPREP_BENCH_DEVICE", -1);
+      std::string notice;
+      backend[k] = feaprep::kernels::make_backend(request, &notice);
+      if (!notice.empty()) {
+        skip(state, notice);
+        return;
+      }
+    }
+    const int rounds = std::max(1, env_int("FEAPREP_BENCH_PAIRS", 7));
+    std::vector<double> t[2], ratio;
+    feaprep::TriangleSoup out[2];
+    for (auto _ : state) {
+      for (int r = 0; r < rounds; ++r) {
+        for (int i = 0; i < 2; ++i) {
+          const int k = (r % 2 == 0) ? i : 1 - i;
+          feaprep::Surface s;
+          feaprep::build_surface(part.soup, &s);
+          const feaprep::SimplifySummary sum = feaprep::simplify(&s, radii, o, backend[k].get());
+          if (!sum.backend_notice.empty()) {
+            skip(state, sum.backend_notice);
+            return;
+          }
+          t[k].push_back(sum.t_total);
+          if (r == 0) out[k] = surface_soup(s);
+        }
+        ratio.push_back(t[0].back() / t[1].back());
+      }
+    }
+    if (out[0].points != out[1].points || out[0].faces != out[1].faces) {
+      skip(state, "ocl_vs_cpu: the two backends gave different meshes");
+      return;
+    }
+    state.counters["faces_out"] = static_cast<double>(out[0].faces.size());
+    state.counters["rounds"] = rounds;
+    state.counters["cpu_over_ocl"] = median(ratio);
+    state.counters["cpu_over_ocl_min"] = *std::min_element(ratio.begin(), ratio.end());
+    state.counters["cpu_over_ocl_max"] = *std::max_element(ratio.begin(), ratio.end());
+    state.counters["t_cpu"] = median(t[0]);
+    state.counters["t_ocl"] = median(t[1]);
+  } catch (const std::exception& e) {
+    skip(state, std::string("ocl_vs_cpu: ") + e.what());
+  }
+}
+
 void bm_peer(benchmark::State& state, std::string path,
              std::function<std::unique_ptr<Peer>()> make) {
   try {
@@ -228,6 +302,12 @@ void register_part(const std::string& label, const std::string& path, bool with_
   add(label + "/ours", reps, [path, threads](benchmark::State& st) { bm_ours(st, path, "cpu", threads); });
   add(label + "/ours_1t", reps, [path](benchmark::State& st) { bm_ours(st, path, "cpu", 1); });
   add(label + "/ours_ocl", reps, [path, threads](benchmark::State& st) { bm_ours(st, path, "opencl", threads); });
+  benchmark::RegisterBenchmark((label + "/ocl_vs_cpu").c_str(),
+                               [path, threads](benchmark::State& st) { bm_paired(st, path, threads); })
+      ->Iterations(1)
+      ->Repetitions(1)
+      ->UseRealTime()
+      ->Unit(benchmark::kMillisecond);
   add(label + "/meshopt", reps, [path](benchmark::State& st) {
     bm_peer(st, path, feaprep::bench::make_meshopt_peer);
   });

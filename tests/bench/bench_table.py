@@ -7,7 +7,10 @@ One row per (part, method) from the median aggregate: wall time (and its coeffic
 variation over the repetitions), faces out, original vertices
 outside the zone, largest distance / zone, and the wall time divided by that of meshoptimizer
 and of vtkDecimatePro on the same part (x 1.00 = as fast; above 1 = slower). A second table
-gives our phase times (seconds, medians). Skipped benchmarks are listed with their message.
+gives our phase times (seconds, medians), a third the OpenCL backend against the CPU reference,
+from the medians and from the paired rounds of <part>/ocl_vs_cpu (each round runs both, one
+right after the other, so the machine's drift cancels in the ratio). Skipped benchmarks are
+listed with their message.
 """
 import json
 import sys
@@ -102,6 +105,15 @@ def table(context, rows, errors, markdown):
         if ratios:
             out.append("")
             out += render(["part", "OpenCL speed-up over CPU 1 thread", "over CPU all threads"], ratios, markdown)
+    paired = [(p, rows[(p, "ocl_vs_cpu")]) for p in parts if (p, "ocl_vs_cpu") in rows]
+    if paired:
+        out.append("")
+        head3 = ["part", "pairs", "OpenCL speed-up over CPU all threads (median of pairs)", "min", "max",
+                 "CPU all threads (median)", "OpenCL (median)"]
+        body3 = [[p, f"{int(round(r.get('rounds', 0)))}", f"x {r.get('cpu_over_ocl', float('nan')):.3f}",
+                  f"x {r.get('cpu_over_ocl_min', float('nan')):.3f}", f"x {r.get('cpu_over_ocl_max', float('nan')):.3f}",
+                  fmt_time(r.get("t_cpu", float("nan"))), fmt_time(r.get("t_ocl", float("nan")))] for p, r in paired]
+        out += render(head3, body3, markdown)
     if errors:
         out.append("")
         for part, m, msg in errors:
