@@ -22,13 +22,16 @@ namespace feaprep {
 // saves there), else one per thread, at most four.
 inline int counting_sort_parts(long n, int threads) { return n < 65536 ? 1 : std::clamp(threads, 1, 4); }
 
+// Piece i of [0, n) cut into `pieces` runs of consecutive indices: [*b, *e).
+inline void piece_of(long n, long pieces, long i, long* b, long* e) {
+  *b = n * i / pieces;
+  *e = n * (i + 1) / pieces;
+}
+
 template <class KeysOf, class SizeOutput, class Place>
 void counting_sort_in_parts(long n, long n_keys, int parts, int threads, KeysOf&& keys_of, SizeOutput&& size_output,
                             Place&& place, std::vector<int>* start, std::vector<std::vector<int>>* next) {
-  auto range = [&](long p, long* b, long* e) {
-    *b = n * p / parts;
-    *e = n * (p + 1) / parts;
-  };
+  auto range = [&](long p, long* b, long* e) { piece_of(n, parts, p, b, e); };
   next->resize(parts);
   parallel_for(parts, threads, 1, [&](long p) {
     long b, e;
@@ -43,10 +46,7 @@ void counting_sort_in_parts(long n, long n_keys, int parts, int threads, KeysOf&
   start->resize(n_keys + 1);
   const long blocks = n_keys < 262144 ? 1 : std::clamp<long>(threads, 1, 8);
   std::vector<long> offset(blocks + 1, 0);
-  auto block_keys = [&](long blk, long* kb, long* ke) {
-    *kb = n_keys * blk / blocks;
-    *ke = n_keys * (blk + 1) / blocks;
-  };
+  auto block_keys = [&](long blk, long* kb, long* ke) { piece_of(n_keys, blocks, blk, kb, ke); };
   parallel_for(blocks, threads, 1, [&](long blk) {
     long kb, ke, total = 0;
     block_keys(blk, &kb, &ke);

@@ -10,10 +10,8 @@
 #include "simplify/criteria/self_intersection.h"
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <cstdint>
-#include <limits>
 
 #include "common/counting_sort.h"
 #include "common/parallel_for.h"
@@ -253,25 +251,6 @@ bool triangles_conflict(const TriRef& a, const TriRef& b, double eps) {
   return conflict(a, plane_of(a.p), b, plane_of(b.p), eps);
 }
 
-namespace {
-// The float next to a finite f towards -inf / +inf (std::nextafter, without the library call:
-// a float's bits count up with its magnitude on either side of zero).
-float float_below(float f) {
-  if (f == 0) return -std::numeric_limits<float>::denorm_min();
-  const auto bits = std::bit_cast<std::uint32_t>(f);
-  return std::bit_cast<float>(f > 0 ? bits - 1 : bits + 1);
-}
-float float_above(float f) { return -float_below(-f); }
-// x rounded to a float outward (boxes in float must still contain the double triangle).
-float round_down(double x) {
-  const float f = static_cast<float>(x);
-  return f > x ? float_below(f) : f;
-}
-float round_up(double x) {
-  const float f = static_cast<float>(x);
-  return f < x ? float_above(f) : f;
-}
-}  // namespace
 
 BoxedFace FaceGrid::boxed(int face, const Vec3& a, const Vec3& b, const Vec3& c) {
   BoxedFace box;
@@ -283,8 +262,8 @@ BoxedFace FaceGrid::boxed(int face, const Vec3& a, const Vec3& b, const Vec3& c)
   lo.minimize(c);
   hi.maximize(c);
   for (int k = 0; k < 3; ++k) {
-    box.lo[k] = round_down(lo[k]);
-    box.hi[k] = round_up(hi[k]);
+    box.lo[k] = float_round_down(lo[k]);
+    box.hi[k] = float_round_up(hi[k]);
   }
   return box;
 }

@@ -10,8 +10,10 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <bit>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -22,6 +24,24 @@
 namespace feaprep {
 
 using Vec3 = OpenMesh::Vec3d;
+
+// The float next to a finite f towards -inf / +inf (std::nextafter, without the library call:
+// a float's bits count up with its magnitude on either side of zero).
+inline float float_below(float f) {
+  if (f == 0) return -std::numeric_limits<float>::denorm_min();
+  const auto bits = std::bit_cast<std::uint32_t>(f);
+  return std::bit_cast<float>(f > 0 ? bits - 1 : bits + 1);
+}
+inline float float_above(float f) { return -float_below(-f); }
+// x rounded to a float outward (boxes in float must still contain the double triangle).
+inline float float_round_down(double x) {
+  const float f = static_cast<float>(x);
+  return f > x ? float_below(f) : f;
+}
+inline float float_round_up(double x) {
+  const float f = static_cast<float>(x);
+  return f < x ? float_above(f) : f;
+}
 
 // A triangle by vertex ids (to recognise shared corners) and positions.
 struct TriRef {
@@ -147,10 +167,7 @@ inline float FaceGrid::cell_floor(int axis, int c) const {
   // cell_range puts x in a cell >= c when floor((x - origin) / cell) >= c; that can hold a few
   // double roundings below origin + c * cell, far less than the slack here
   const double t = origin_[axis] + c * cell_;
-  const double low = t - 1e-9 * (std::fabs(origin_[axis]) + std::fabs(t));
-  float f = static_cast<float>(low);
-  if (f > low) f = std::nextafter(f, -INFINITY);
-  return f;
+  return float_round_down(t - 1e-9 * (std::fabs(origin_[axis]) + std::fabs(t)));
 }
 
 // A face's copies sit in every cell its box overlaps, so a query that covers several of those
@@ -168,10 +185,8 @@ void FaceGrid::for_each_near(const Vec3& lo, const Vec3& hi, Fn&& fn) const {
   cell_range(lo, hi, c0, c1);
   float qlo[3], qhi[3];
   for (int k = 0; k < 3; ++k) {  // the query box in float, rounded outward
-    qlo[k] = static_cast<float>(lo[k]);
-    if (qlo[k] > lo[k]) qlo[k] = std::nextafter(qlo[k], -INFINITY);
-    qhi[k] = static_cast<float>(hi[k]);
-    if (qhi[k] < hi[k]) qhi[k] = std::nextafter(qhi[k], INFINITY);
+    qlo[k] = float_round_down(lo[k]);
+    qhi[k] = float_round_up(hi[k]);
   }
   float from[3];  // per axis: a copy is reported here when its box.lo >= from
   auto report = [&](const BoxedFace& b) {

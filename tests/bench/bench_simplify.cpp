@@ -158,26 +158,46 @@ void skip(benchmark::State& state, const std::string& why) {
   state.SkipWithError(messages.back()->c_str());
 }
 
+// Our options: the zone of the peers, the volume criterion out of the way (100%:
+// the peers have none), `threads` threads.
+feaprep::SimplifyOptions our_options(int threads) {
+  feaprep::SimplifyOptions o;
+  o.zone = kZone;
+  o.zone_relative = true;
+  o.volume_tol = 1.0;
+  o.threads = threads;
+  return o;
+}
+
+std::vector<double> our_radii(const Part& part, const feaprep::SimplifyOptions& o) {
+  return feaprep::resolve_radii(o, part.report.vertices - part.report.unreferenced_vertices,
+                                part.report.bbox_diagonal);
+}
+
+// The backend of `kind` ("cpu", "opencl") on the bench's device; null, and the benchmark
+// skipped with the reason, when there is none.
+std::unique_ptr<feaprep::kernels::Backend> our_backend(benchmark::State& state, const std::string& kind,
+                                                       int threads) {
+  feaprep::kernels::BackendRequest request;
+  request.kind = kind;
+  request.threads = threads;
+  request.device = env_int("FEAPREP_BENCH_DEVICE", -1);
+  std::string notice;
+  auto backend = feaprep::kernels::make_backend(request, &notice);
+  if (!notice.empty()) {
+    skip(state, notice);
+    return nullptr;
+  }
+  return backend;
+}
+
 void bm_ours(benchmark::State& state, std::string path, std::string backend_kind, int threads) {
   try {
     const Part& part = load_part(path);
-    feaprep::SimplifyOptions o;
-    o.zone = kZone;
-    o.zone_relative = true;
-    o.volume_tol = 1.0;  // 100%: the volume criterion out of the way, as the peers have none
-    o.threads = threads;
-    const auto radii = feaprep::resolve_radii(
-        o, part.report.vertices - part.report.unreferenced_vertices, part.report.bbox_diagonal);
-    feaprep::kernels::BackendRequest request;
-    request.kind = backend_kind;
-    request.threads = o.threads;
-    request.device = env_int("FEAPREP_BENCH_DEVICE", -1);
-    std::string notice;
-    auto backend = feaprep::kernels::make_backend(request, &notice);
-    if (!notice.empty()) {
-      skip(state, notice);
-      return;
-    }
+    const feaprep::SimplifyOptions o = our_options(threads);
+    const auto radii = our_radii(part, o);
+    auto backend = our_backend(state, backend_kind, o.threads);
+    if (!backend) return;
     feaprep::Surface s;
     feaprep::build_surface(part.soup, &s);  // fresh per repetition: simplify works in place
 
@@ -216,26 +236,11 @@ double median(std::vector<double> v) {
 void bm_paired(benchmark::State& state, std::string path, int threads) {
   try {
     const Part& part = load_part(path);
-    feaprep::SimplifyOptions o;
-    o.zone = kZone;
-    o.zone_relative = true;
-    o.volume_tol = 1.0;
-    o.threads = threads;
-    const auto radii = feaprep::resolve_radii(
-        o, part.report.vertices - part.report.unreferenced_vertices, part.report.bbox_diagonal);
+    const feaprep::SimplifyOptions o = our_options(threads);
+    const auto radii = our_radii(part, o);
     std::unique_ptr<feaprep::kernels::Backend> backend[2];  // 0 CPU, 1 OpenCL
-    for (int k = 0; k < 2; ++k) {
-      feaprep::kernels::BackendRequest request;
-      request.kind = k == 0 ? "cpu" : "opencl";
-      request.threads = o.threads;
-      request.device = env_int("FEAPREP_BENCH_DEVICE", -1);
-      std::string notice;
-      backend[k] = feaprep::kernels::make_backend(request, &notice);
-      if (!notice.empty()) {
-        skip(state, notice);
-        return;
-      }
-    }
+    for (int k = 0; k < 2; ++k)
+      if (!(backend[k] = our_backend(state, k == 0 ? "cpu" : "opencl", o.threads))) return;
     const int rounds = std::max(1, env_int("FEAPREP_BENCH_PAIRS", 7));
     std::vector<double> t[2], ratio;
     feaprep::TriangleSoup out[2];
