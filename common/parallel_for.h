@@ -2,14 +2,19 @@
 // chunks from an atomic counter; each index is processed exactly once, so results written per
 // index do not depend on the thread count.
 //
-// The helper threads are kept between loops (LoopPool, below) and sleep between them: a pass
-// of the simplifier is a dozen short parallel steps, a thread started for each cost tens of
-// microseconds, and Linux often started it on the caller's own CPU (see place_helpers). They
-// never spin: OpenMP's default busy-wait made a busy 2-core machine ten times slower.
+// The helper threads are kept between loops (LoopPool, below): a pass of the simplifier is a
+// dozen short parallel steps, a thread started for each cost tens of microseconds, and Linux
+// often started it on the caller's own CPU (see place_helpers). Between loops a helper first
+// waits awake for a short while (kSpin), then sleeps: on this project's virtual machine a
+// sleeping thread took 150-170 us to wake (a 200 us loop on two threads took 350 us), while
+// the loops of a pass come a few hundred microseconds apart. The wait is bounded and yields
+// the CPU to any other runnable thread, and there is none with more threads than CPUs:
+// OpenMP's unbounded busy-wait made a busy 2-core machine ten times slower.
 #pragma once
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <exception>
@@ -85,6 +90,8 @@ class LoopPool {
     while (!state_.compare_exchange_weak(s, s & ~kPlaces, std::memory_order_acq_rel)) {
     }
     if ((s & kRunning) != 0) {
+      // the helpers' shares end about when the caller's does: wait awake for them first
+      wait_awake([&] { return (state_.load(std::memory_order_acquire) & kRunning) == 0; }, rest_.load());
       std::unique_lock<std::mutex> lock(mutex_);
       done_.wait(lock, [&] { return (state_.load(std::memory_order_acquire) & kRunning) == 0; });
     }
@@ -93,7 +100,31 @@ class LoopPool {
     return true;
   }
 
+  // Sends helpers that wait awake to sleep now: for a caller about to hand the CPUs to
+  // threads of another runtime (the OpenCL backend's kernels on PoCL).
+  void rest() { rest_.fetch_add(1, std::memory_order_relaxed); }
+
  private:
+  // How long a thread waits awake for the next loop (a helper) or for the helpers' shares
+  // (the caller) before it sleeps. On fandisk (2 threads) 1 ms took the simplification from
+  // 47-52 to 42-43 ms, 5 ms to 38-44 ms; the passes' loops come well within 2 ms of each other.
+  static constexpr std::chrono::microseconds kSpin{2000};
+  // Waits awake until done() or kSpin has passed, rest() was called since `rested` was read,
+  // or the helpers may not spin (more threads than CPUs). Yields the CPU now and then, so that
+  // another runnable thread is not kept waiting.
+  template <class Done>
+  bool wait_awake(Done&& done, std::uint32_t rested) const {
+    if (!spin_.load(std::memory_order_relaxed)) return done();
+    const auto until = std::chrono::steady_clock::now() + kSpin;
+    for (int i = 1;; ++i) {
+      if (done()) return true;
+      __builtin_ia32_pause();
+      if (i % 256 == 0) {
+        if (rest_.load(std::memory_order_relaxed) != rested || std::chrono::steady_clock::now() > until) return done();
+        sched_yield();
+      }
+    }
+  }
   // state_: loop count << 32 | open places << 16 | helpers running the loop's work
   static constexpr std::uint64_t kRunning = 0xffff, kPlaces = 0xffffull << 16, kPlace = 1ull << 16;
 
@@ -112,6 +143,7 @@ class LoopPool {
     if (sched_getaffinity(0, sizeof cpus, &cpus) != 0) return;
     placed_caller_ = caller;
     placed_helpers_ = helpers;
+    spin_.store(helpers < CPU_COUNT(&cpus), std::memory_order_relaxed);
     if (helpers < CPU_COUNT(&cpus)) CPU_CLR(caller, &cpus);  // a CPU for each thread
     for (pthread_t h : helpers_) pthread_setaffinity_np(h, sizeof cpus, &cpus);
   }
@@ -120,9 +152,10 @@ class LoopPool {
   void helper_main(std::uint64_t seen) {
     for (;;) {
       std::uint64_t s;
-      {
+      auto begun = [&] { return ((s = state_.load(std::memory_order_acquire)) >> 32) != seen; };
+      if (!wait_awake(begun, rest_.load(std::memory_order_relaxed))) {
         std::unique_lock<std::mutex> lock(mutex_);
-        wake_.wait(lock, [&] { return ((s = state_.load(std::memory_order_acquire)) >> 32) != seen; });
+        wake_.wait(lock, begun);
       }
       seen = s >> 32;
       // (the place may belong to a later loop than the one that woke it: then it helps that one)
@@ -141,6 +174,8 @@ class LoopPool {
   const pid_t pid_ = getpid();
   std::atomic<bool> busy_{false};
   std::vector<pthread_t> helpers_;  // grown on demand, detached
+  std::atomic<bool> spin_{false};   // a CPU for each thread: waiting awake is allowed
+  std::atomic<std::uint32_t> rest_{0};  // counts rest() calls
   int placed_caller_ = -1;          // the caller's CPU and the loop's helpers when the helpers
   int placed_helpers_ = 0;          // were last placed (-1: not placed)
   const std::function<void()>* task_ = nullptr;
@@ -150,6 +185,9 @@ class LoopPool {
 };
 
 }  // namespace detail
+
+// Helpers of parallel_for that wait awake between loops go to sleep now (see LoopPool::rest).
+inline void rest_helpers() { detail::LoopPool::instance().rest(); }
 
 // Calls body(i) for every i in [0, count), on up to `threads` threads, in chunks of `chunk`.
 // An exception from body ends its chunk; on several threads the other chunks still run, then

@@ -219,6 +219,9 @@ class OpenClBackend final : public Backend {
 
   void evaluate(PassLayout* layout, const ZoneTable& zones, const EvalOptions& options) override {
     if (!fallen_back()) {
+      // the kernels run on the device's threads (PoCL's on the same CPUs): our helpers, still
+      // awake after the gather's loops, must not hold a CPU meanwhile
+      rest_helpers();
       try {
         if (fp64_) run<double>(layout, zones, options);
         else run<float>(layout, zones, options);

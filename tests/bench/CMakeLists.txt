@@ -4,6 +4,7 @@
 #
 # bench_simplify: feaprep::simplify against meshoptimizer, OpenMesh's Decimater and
 # vtkDecimatePro (peers.h), with an independent CGAL zone check.
+# bench_parallel_for: a short parallel loop with the pool's helpers awake and asleep.
 
 find_package(benchmark REQUIRED)
 find_package(meshoptimizer REQUIRED)       # imported target meshoptimizer::meshoptimizer
@@ -34,3 +35,8 @@ target_link_libraries(bench_simplify PRIVATE
 add_executable(bench_solve bench_solve.cpp)
 target_include_directories(bench_solve PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../..)
 target_link_libraries(bench_solve PRIVATE feaprep_fea nlohmann_json::nlohmann_json)
+
+# bench_parallel_for: the cost of a short loop on two threads, helpers awake and asleep.
+add_executable(bench_parallel_for bench_parallel_for.cpp)
+target_include_directories(bench_parallel_for PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../..)
+target_link_libraries(bench_parallel_for PRIVATE benchmark::benchmark Threads::Threads)

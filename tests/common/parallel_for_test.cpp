@@ -1,11 +1,14 @@
 // parallel_for_test.cpp: every index exactly once, whatever the thread count, the chunk, the
 // loops before it (the helpers are kept between loops), loops inside loops, loops of several
-// callers at once, and exceptions from the body.
+// callers at once, and exceptions from the body; helpers that wait awake between loops stop
+// doing so soon, or at once when told to rest.
 #include "common/parallel_for.h"
 
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
+#include <ctime>
 #include <stdexcept>
 #include <thread>
 #include <vector>
@@ -66,6 +69,35 @@ TEST(ParallelFor, CallersSideBySide) {
     });
   for (auto& t : callers) t.join();
   EXPECT_EQ(wrong.load(), 0);
+}
+
+// CPU time of the whole process, in seconds (helpers included).
+double process_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+// A helper waits awake for the next loop only briefly (2 ms): over 200 ms without a loop the
+// process uses at most a few milliseconds of CPU, not the 200 ms of a helper that spins on.
+TEST(ParallelFor, HelpersDoNotStayAwakeBetweenLoops) {
+  for (int round = 0; round < 3; ++round) {
+    EXPECT_EQ(visits(1000, 2, 1), std::vector<int>(1000, 1));
+    const double before = process_cpu_seconds();
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    EXPECT_LT(process_cpu_seconds() - before, 0.05) << "round " << round;
+  }
+}
+
+// Loops right after rest_helpers(), after a pause long enough for the helpers to sleep, and
+// back to back (helpers still awake) all visit every index once.
+TEST(ParallelFor, LoopsAfterRestAndAfterSleep) {
+  for (int round = 0; round < 50; ++round) {
+    if (round % 3 == 0) rest_helpers();
+    if (round % 7 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(3));
+    ASSERT_EQ(visits(257, 2, 1), std::vector<int>(257, 1)) << "round " << round;
+    ASSERT_EQ(visits(257, 3, 16), std::vector<int>(257, 1)) << "round " << round;
+  }
 }
 
 TEST(ParallelFor, ExceptionReachesTheCaller) {
