@@ -91,17 +91,15 @@ Plane plane_of(const Vec3* t) {
 // Side of the plane of t for each point q[i]: +1 / -1 when farther than the margin (eps, or a
 // tiny angle seen from t[0] for points near it), 0 when (nearly) on the plane. Compared
 // squared (|n . d| / |n| > margin), so no square root.
+inline __attribute__((always_inline)) int plane_side(const Vec3& t0, const Plane& pl, const Vec3& q, double eps) {
+  if (!(pl.n2 > 0)) return 0;
+  const Vec3 d = q - t0;
+  const double dot = pl.n | d;
+  const double margin2 = std::max(eps * eps, 1e-14 * (d | d));
+  return dot * dot > margin2 * pl.n2 ? (dot > 0 ? 1 : -1) : 0;
+}
 void plane_sides(const Vec3& t0, const Plane& pl, const Vec3* q, int n, double eps, int* side) {
-  for (int i = 0; i < n; ++i) {
-    if (!(pl.n2 > 0)) {
-      side[i] = 0;
-      continue;
-    }
-    const Vec3 d = q[i] - t0;
-    const double dot = pl.n | d;
-    const double margin2 = std::max(eps * eps, 1e-14 * (d | d));
-    side[i] = dot * dot > margin2 * pl.n2 ? (dot > 0 ? 1 : -1) : 0;
-  }
+  for (int i = 0; i < n; ++i) side[i] = plane_side(t0, pl, q[i], eps);
 }
 bool all_same_nonzero(const int* side, int n) {
   for (int i = 0; i < n; ++i)
@@ -215,15 +213,16 @@ bool conflict(const TriRef& a, const Plane& pa, const TriRef& b, const Plane& pb
     return false;
   }
   if (shared == 1) {
+    // (most pairs end at the first or second test: the far corners of one on one side of the
+    // other's plane; so the corners are named, not copied, and each side found on its own)
+    static constexpr int kNext[3] = {1, 2, 0}, kPrev[3] = {2, 0, 1};
     const int i = ia[0], j = ib[0];
     const Vec3& p = a.p[i];
-    const Vec3 &a1 = a.p[(i + 1) % 3], &a2 = a.p[(i + 2) % 3];
-    const Vec3 &b1 = b.p[(j + 1) % 3], &b2 = b.p[(j + 2) % 3];
-    const Vec3 qa[2] = {a1, a2}, qb[2] = {b1, b2};
-    int sa[2], sb[2];
-    plane_sides(b.p[0], pb, qa, 2, eps, sa);
+    const Vec3 &a1 = a.p[kNext[i]], &a2 = a.p[kPrev[i]];
+    const Vec3 &b1 = b.p[kNext[j]], &b2 = b.p[kPrev[j]];
+    const int sa[2] = {plane_side(b.p[0], pb, a1, eps), plane_side(b.p[0], pb, a2, eps)};
     if (all_same_nonzero(sa, 2)) return false;
-    plane_sides(a.p[0], pa, qb, 2, eps, sb);
+    const int sb[2] = {plane_side(a.p[0], pa, b1, eps), plane_side(a.p[0], pa, b2, eps)};
     if (all_same_nonzero(sb, 2)) return false;
     if (all_zero(sa, 2) || all_zero(sb, 2)) {
       // (nearly) coplanar: a triangle lies inside its wedge at p, so they meet beyond p
@@ -360,9 +359,16 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads) {
 }
 
 void FaceGrid::cell_range(const Vec3& lo, const Vec3& hi, int* c0, int* c1) const {
-  // clamped before the conversion: a box far outside the grid must not overflow an int
+  // floor(t) clamped to [0, dim - 1], decided before the conversion (a box far outside the
+  // grid must not overflow an int). Inside, t is positive and the conversion, which truncates,
+  // is floor: no call to floor, which baseline x86-64 cannot inline (this function runs for
+  // every face added and twice per face of a build; on fandisk its instructions went from
+  // 12.8 to 7.5 million).
   auto cell = [&](double x, int c) {
-    return static_cast<int>(std::clamp(std::floor((x - origin_[c]) * inv_cell_), 0.0, dim_[c] - 1.0));
+    const double t = (x - origin_[c]) * inv_cell_;
+    if (!(t > 0)) return 0;
+    if (t >= dim_[c] - 1.0) return dim_[c] - 1;
+    return static_cast<int>(t);
   };
   for (int c = 0; c < 3; ++c) {
     c0[c] = cell(lo[c], c);
