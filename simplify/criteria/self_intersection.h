@@ -189,8 +189,7 @@ void FaceGrid::for_each_near(const Vec3& lo, const Vec3& hi, Fn&& fn) const {
     qhi[k] = float_round_up(hi[k]);
   }
   float from[3];  // per axis: a copy is reported here when its box.lo >= from
-  // (inlined into both loops below: as a call per copy it was a fifth of the walk's cost)
-  auto report = [&](const BoxedFace& b) __attribute__((always_inline)) {
+  auto report = [&](const BoxedFace& b) {
     const bool take = (b.lo[0] <= qhi[0]) & (b.lo[1] <= qhi[1]) & (b.lo[2] <= qhi[2]) & (b.hi[0] >= qlo[0]) &
                       (b.hi[1] >= qlo[1]) & (b.hi[2] >= qlo[2]) & (b.lo[0] >= from[0]) & (b.lo[1] >= from[1]) &
                       (b.lo[2] >= from[2]);
