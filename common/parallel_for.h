@@ -118,12 +118,19 @@ class LoopPool {
     const auto until = std::chrono::steady_clock::now() + kSpin;
     for (int i = 1;; ++i) {
       if (done()) return true;
-      __builtin_ia32_pause();
+      cpu_relax();
       if (i % 256 == 0) {
         if (rest_.load(std::memory_order_relaxed) != rested || std::chrono::steady_clock::now() > until) return done();
         sched_yield();
       }
     }
+  }
+  // A hint to the CPU that this thread is waiting (on x86 `pause`: it frees the core's
+  // resources and saves power); nothing elsewhere.
+  static void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
   }
   // state_: loop count << 32 | open places << 16 | helpers running the loop's work
   static constexpr std::uint64_t kRunning = 0xffff, kPlaces = 0xffffull << 16, kPlace = 1ull << 16;

@@ -362,8 +362,8 @@ void FaceGrid::cell_range(const Vec3& lo, const Vec3& hi, int* c0, int* c1) cons
   // floor(t) clamped to [0, dim - 1], decided before the conversion (a box far outside the
   // grid must not overflow an int). Inside, t is positive and the conversion, which truncates,
   // is floor: no call to floor, which baseline x86-64 cannot inline (this function runs for
-  // every face added and twice per face of a build; on fandisk its instructions went from
-  // 12.8 to 7.5 million).
+  // every query, every face added and twice per face of a build; on fandisk its instructions
+  // went from 12.8 to 7.5 million).
   auto cell = [&](double x, int c) {
     const double t = (x - origin_[c]) * inv_cell_;
     if (!(t > 0)) return 0;

@@ -1,9 +1,9 @@
 // bench_parallel_for.cpp: what a short parallel loop costs on this machine, with the pool's
 // helpers awake (they wait awake for kSpin after a loop, common/parallel_for.h) and asleep
 // (rest_helpers() before the serial part that precedes each loop: the wake-up a sleeping
-// thread pays). The pattern is a
-// simplification pass's: the caller works alone for a while (300 us), then runs a loop of two
-// halves of `work` microseconds each on two threads. Ideal: the loop takes `work`.
+// thread pays). The pattern is a simplification pass's: the caller works alone for a while
+// (300 us), then runs a loop of two halves of `work` microseconds each on two threads. Ideal:
+// the loop takes `work`.
 //
 //   bench_parallel_for [--benchmark_filter=...]
 // Counters: loop_us (median wall time of one loop), ideal_us.
