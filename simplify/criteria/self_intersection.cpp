@@ -309,7 +309,9 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads) {
   const std::array<Vec3, 2> empty = {Vec3(INFINITY, INFINITY, INFINITY), Vec3(-INFINITY, -INFINITY, -INFINITY)};
   std::vector<std::array<Vec3, 2>> bounds(bound_parts, empty);
   parallel_for(bound_parts, threads, 1, [&](long p) {
-    for (long i = n_boxes * p / bound_parts; i < n_boxes * (p + 1) / bound_parts; ++i) {
+    long b, e;
+    piece_of(n_boxes, bound_parts, p, &b, &e);
+    for (long i = b; i < e; ++i) {
       bounds[p][0].minimize(Vec3(boxes[i].lo[0], boxes[i].lo[1], boxes[i].lo[2]));
       bounds[p][1].maximize(Vec3(boxes[i].hi[0], boxes[i].hi[1], boxes[i].hi[2]));
     }
