@@ -79,4 +79,25 @@ void counting_sort_in_parts(long n, long n_keys, int parts, int threads, KeysOf&
   });
 }
 
+// Sorts items by key(item) in [0, n_keys), and by `less` among items of one key: a counting
+// sort by the key, then std::sort within each key's run. When less orders every pair of items
+// of one key, the result is that of std::sort by (key, less). Made for keys that are vertex ids
+// with a few items each (the edges or faces of a mesh by their smallest vertex): linear in the
+// items, where std::sort of the 5.3 million half-edges of a 1.76-million-face part takes most of
+// a second.
+template <class T, class Key, class Less>
+void sort_by_key_then(std::vector<T>* items, long n_keys, Key&& key, Less&& less) {
+  std::vector<int> start(n_keys + 1, 0);
+  for (const T& x : *items) ++start[key(x) + 1];
+  for (long k = 0; k < n_keys; ++k) start[k + 1] += start[k];
+  std::vector<T> out(items->size());
+  {
+    std::vector<int> at(start.begin(), start.end() - 1);
+    for (const T& x : *items) out[at[key(x)]++] = x;
+  }
+  for (long k = 0; k < n_keys; ++k)
+    if (start[k + 1] - start[k] > 1) std::sort(out.begin() + start[k], out.begin() + start[k + 1], less);
+  items->swap(out);
+}
+
 }  // namespace feaprep

@@ -1,6 +1,7 @@
 // cli_simplify.cpp: `feaprep simplify IN OUT`: read, validate, tag regions, simplify, write.
 // Nothing is written unless every stage before the write succeeded; the write itself goes
 // to a temporary name first.
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -55,8 +56,14 @@ struct SimplifyArgs {
   int max_passes = 0, threads = 0;
 };
 
-nlohmann::json to_json(const SimplifySummary& s, const ValidationReport& v, const std::string& in,
-                       const std::string& out) {
+// Wall time of the command's stages around the simplification, in seconds: on a large STL part
+// reading (OpenMesh's reader welds the duplicated vertices) costs as much as simplifying.
+struct StageTimes {
+  double read = 0, validate = 0, build = 0, write = 0, command = 0;
+};
+
+nlohmann::json to_json(const SimplifySummary& s, const StageTimes& st, const ValidationReport& v,
+                       const std::string& in, const std::string& out) {
   return {
       {"input", in},
       {"output", out},
@@ -85,11 +92,22 @@ nlohmann::json to_json(const SimplifySummary& s, const ValidationReport& v, cons
       {"radius_min", s.radius_min},
       {"radius_max", s.radius_max},
       {"time", {{"select", s.t_select}, {"gather", s.t_gather}, {"kernels", s.t_kernels},
-                {"apply", s.t_apply}, {"general", s.t_general}, {"total", s.t_total}}},
+                {"apply", s.t_apply}, {"general", s.t_general}, {"total", s.t_total}, {"read", st.read},
+                {"validate", st.validate}, {"build", st.build}, {"write", st.write}, {"command", st.command}}},
   };
 }
 
 int run(const SimplifyArgs& a) {
+  using Clock = std::chrono::steady_clock;
+  const auto t_start = Clock::now();
+  auto t_stage = t_start;
+  auto lap = [&] {  // seconds since the last lap
+    const auto now = Clock::now();
+    const double t = std::chrono::duration<double>(now - t_stage).count();
+    t_stage = now;
+    return t;
+  };
+  StageTimes times;
   // Check what can be checked before any work.
   const std::string out_ext = std::filesystem::path(a.out).extension().string();
   const bool to_vtp = out_ext == ".vtp" || out_ext == ".VTP";
@@ -113,12 +131,16 @@ int run(const SimplifyArgs& a) {
   std::string why;
   if (!o.is_valid(&why)) throw Error("simplify", "", "", -1, "invalid option: " + why);
 
+  lap();
   TriangleSoup soup = read_soup(a.in);
+  times.read = lap();
   const ValidationReport rep = validate_soup(soup, a.in);
+  times.validate = lap();
   Surface s;
   build_surface(soup, &s);
   soup = TriangleSoup{};
   if (!selectors.empty()) tag_regions(&s, selectors, rep.bbox_diagonal);
+  times.build = lap();
   if (!a.radii_file.empty()) {
     o.radii = read_radii_file(a.radii_file);
     if (static_cast<long>(o.radii.size()) != rep.vertices)
@@ -138,16 +160,22 @@ int run(const SimplifyArgs& a) {
   const SimplifySummary sum = simplify(&s, radii, o, backend.get());
   if (!sum.backend_notice.empty()) std::cerr << "feaprep: " << sum.backend_notice << "\n";
 
+  lap();
   if (to_vtp) write_surface_vtp(s, radii, a.out);
   else write_mesh(s, a.out);
+  times.write = lap();
+  times.command = std::chrono::duration<double>(Clock::now() - t_start).count();
 
   if (a.json) {
-    std::cout << to_json(sum, rep, a.in, a.out).dump() << "\n";
+    std::cout << to_json(sum, times, rep, a.in, a.out).dump() << "\n";
   } else if (!a.quiet) {
     std::cout << "input     " << a.in << ": " << rep.faces << " faces, "
               << (rep.closed() ? "closed" : "open (" + std::to_string(rep.boundary_edges) + " boundary edges)")
               << ", " << rep.components << " component(s)\n"
-              << sum.full() << "output    " << a.out << "\n";
+              << sum.full() << "  stages (s) read " << times.read << ", validate " << times.validate
+              << ", build " << times.build << ", simplify " << sum.t_total << ", write " << times.write
+              << ", command " << times.command << "\n"
+              << "output    " << a.out << "\n";
     if (a.verbose) {
       std::cout << "pass  candidates  removed  faces_after  select  gather  kernels  apply (s)\n";
       for (size_t i = 0; i < sum.pass_log.size(); ++i) {

@@ -8,7 +8,10 @@
 //   5. per vertex: its faces form one fan (else "non-manifold vertex");
 //   6. closed surfaces: enclosed volume positive (else "oriented inward").
 // Edges are found by sorting (key = min << 32 | max) rather than hashing: linear memory,
-// deterministic, fast for millions of faces.
+// deterministic, fast for millions of faces. The sorts go by the smallest vertex first
+// (sort_by_key_then: a counting sort, then a few items per vertex), in the same order as a
+// std::sort of the whole keys (on the 1.76-million-face part 1.2-1.5 s of validation was
+// mostly those two sorts).
 #include "simplify/validate.h"
 
 #include <algorithm>
@@ -17,6 +20,7 @@
 #include <cstdint>
 #include <numeric>
 
+#include "common/counting_sort.h"
 #include "common/error.h"
 
 namespace feaprep {
@@ -106,7 +110,8 @@ ValidationReport validate_soup(const TriangleSoup& soup, const std::string& file
       std::sort(k.begin(), k.end());
       keyed[f] = {k, f};
     }
-    std::sort(keyed.begin(), keyed.end());
+    sort_by_key_then(&keyed, nv, [](const auto& x) { return x.first[0]; },
+                     [](const auto& x, const auto& y) { return x < y; });
     long dup = -1, twin = -1;
     for (long i = 1; i < nf; ++i)
       if (keyed[i].first == keyed[i - 1].first && (i < 2 || keyed[i - 1].first != keyed[i - 2].first))
@@ -129,7 +134,8 @@ ValidationReport validate_soup(const TriangleSoup& soup, const std::string& file
       std::uint64_t a = soup.faces[f][c], b = soup.faces[f][(c + 1) % 3];
       he.push_back({std::min(a, b) << 32 | std::max(a, b), static_cast<int>(f), c});
     }
-  std::sort(he.begin(), he.end());
+  sort_by_key_then(&he, nv, [](const HalfEdge& e) { return static_cast<long>(e.key >> 32); },
+                   [](const HalfEdge& x, const HalfEdge& y) { return x < y; });
   long bad_face = -1;
   std::string bad_reason;
   auto note = [&](long f, const std::string& why) {
@@ -144,18 +150,19 @@ ValidationReport validate_soup(const TriangleSoup& soup, const std::string& file
     while (j < he.size() && he[j].key == he[i].key) ++j;
     const long count = static_cast<long>(j - i);
     const int a = static_cast<int>(he[i].key >> 32), b = static_cast<int>(he[i].key & 0xffffffffu);
-    const std::string edge = "(" + std::to_string(a) + ", " + std::to_string(b) + ")";
+    // (the edge's name only for a message: made for each of millions of edges it took 0.3 s)
+    auto edge = [&] { return "(" + std::to_string(a) + ", " + std::to_string(b) + ")"; };
     if (count == 1) {
       ++rep.boundary_edges;
     } else if (count > 2) {
-      note(he[i + 2].face, "non-manifold edge " + edge + ": shared by " + std::to_string(count) + " faces");
+      note(he[i + 2].face, "non-manifold edge " + edge() + ": shared by " + std::to_string(count) + " faces");
     } else {
       const HalfEdge& x = he[i];
       const HalfEdge& y = he[i + 1];
       const int x_from = soup.faces[x.face][x.corner], y_from = soup.faces[y.face][y.corner];
       if (x_from == y_from) {
         note(y.face, "inconsistent orientation: faces " + std::to_string(x.face) + " and " +
-                         std::to_string(y.face) + " traverse edge " + edge + " in the same direction");
+                         std::to_string(y.face) + " traverse edge " + edge() + " in the same direction");
       } else {
         // the faces meet at both edge ends: join their corners there (for the fan test)
         for (int v : {a, b}) {
@@ -226,6 +233,19 @@ std::uint32_t morton(const std::array<double, 3>& p, const P3& lo, const P3& ext
   return code;
 }
 
+// `order` sorted by the 30-bit codes of its items, stably: three counting sorts by 10 bits
+// each, the lowest first (std::stable_sort's order, in linear time).
+void sort_by_code(std::vector<int>* order, const std::vector<std::uint32_t>& code) {
+  std::vector<int> sorted(order->size());
+  for (int shift = 0; shift < 30; shift += 10) {
+    std::vector<int> at(1025, 0);
+    for (int i : *order) ++at[((code[i] >> shift) & 1023) + 1];
+    for (int k = 0; k < 1024; ++k) at[k + 1] += at[k];
+    for (int i : *order) sorted[at[(code[i] >> shift) & 1023]++] = i;
+    order->swap(sorted);
+  }
+}
+
 }  // namespace
 
 void build_surface(const TriangleSoup& soup, Surface* out) {
@@ -252,7 +272,7 @@ void build_surface(const TriangleSoup& soup, Surface* out) {
     code[i] = morton(soup.points[i], lo, ext);
     if (used[i]) order.push_back(static_cast<int>(i));
   }
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return code[a] < code[b]; });
+  sort_by_code(&order, code);
   std::vector<Mesh::VertexHandle> vh(nv);
   m.reserve(order.size(), 3 * soup.faces.size() / 2, soup.faces.size());
   for (int i : order) {
@@ -266,8 +286,8 @@ void build_surface(const TriangleSoup& soup, Surface* out) {
     const auto& t = soup.faces[f];
     return std::min({vh[t[0]].idx(), vh[t[1]].idx(), vh[t[2]].idx()});
   };
-  std::stable_sort(face_order.begin(), face_order.end(),
-                   [&](int a, int b) { return first_vertex(a) < first_vertex(b); });
+  // stably by their first vertex: by that key, then by face index
+  sort_by_key_then(&face_order, static_cast<long>(order.size()), first_vertex, [](int a, int b) { return a < b; });
   for (int f : face_order) {
     const auto& t = soup.faces[f];
     const Mesh::FaceHandle fh = m.add_face(vh[t[0]], vh[t[1]], vh[t[2]]);

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <numeric>
 #include <random>
 #include <utility>
 
@@ -69,6 +70,28 @@ TEST(CountingSort, NoItemsOrNoKeys) {
   EXPECT_TRUE(none.items.empty());
   const Sorted keyless = sort_in_parts({{}, {}, {}}, 3, 2, 2);
   EXPECT_EQ(keyless.start, std::vector<int>(4, 0));
+}
+
+// sort_by_key_then: the order of std::sort by (key, then the rest), for items with many ties in
+// the key (a few items per vertex, as the edges of a mesh by their smallest vertex), and for
+// keys that no item has.
+TEST(SortByKeyThen, SameOrderAsAFullSort) {
+  std::mt19937 rng(5);
+  for (long n_keys : {1L, 7L, 1000L}) {
+    std::vector<int> rest(5000);  // a different second value for each item: no ties left
+    std::iota(rest.begin(), rest.end(), 0);
+    std::shuffle(rest.begin(), rest.end(), rng);
+    std::vector<std::pair<int, int>> items(rest.size());  // (key, rest)
+    for (size_t i = 0; i < items.size(); ++i) items[i] = {static_cast<int>(rng() % n_keys), rest[i]};
+    std::vector<std::pair<int, int>> expected = items;
+    std::sort(expected.begin(), expected.end());
+    sort_by_key_then(&items, n_keys + 3, [](const auto& x) { return x.first; },
+                     [](const auto& x, const auto& y) { return x.second < y.second; });
+    EXPECT_EQ(items, expected) << n_keys << " keys";
+  }
+  std::vector<int> none;
+  sort_by_key_then(&none, 4, [](int x) { return x; }, [](int a, int b) { return a < b; });
+  EXPECT_TRUE(none.empty());
 }
 
 }  // namespace

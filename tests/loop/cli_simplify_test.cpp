@@ -51,6 +51,14 @@ TEST(CliSimplify, VtpHasTheArraysParaViewShows) {
   auto* names = vtkStringArray::SafeDownCast(poly->GetFieldData()->GetAbstractArray("region_names"));
   ASSERT_NE(names, nullptr);
   EXPECT_EQ(names->GetValue(1), "fixed");
+  // the command's stages each took some time, and together no more than the whole command
+  const auto& t = j["time"];
+  double stages = t["total"].get<double>();
+  for (const char* k : {"read", "validate", "build", "write"}) {
+    EXPECT_GT(t[k].get<double>(), 0) << k;
+    stages += t[k].get<double>();
+  }
+  EXPECT_LE(stages, t["command"].get<double>());
 }
 
 TEST(CliSimplify, OpenSurfaceKeepsTheGuaranteeUnderTheIndependentCheck) {
