@@ -11,10 +11,10 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
-#include <set>
 #include <unordered_map>
 
 #include "common/atomic_file.h"
+#include "common/counting_sort.h"
 #include "common/error.h"
 #include "fea/estimate.h"
 #include "fea/mesher.h"
@@ -63,6 +63,20 @@ std::unique_ptr<Surface> tagged_original(const Study& st, const Part& p) {
   auto s = std::make_unique<Surface>();
   build_surface(p.soup, s.get());
   if (!st.regions.empty()) tag_regions(s.get(), st.regions, p.diag);
+  return s;
+}
+
+// A copy of the tagged original for a simplification to work on. OpenMesh copies its arrays
+// (connectivity and every property) as they are: the same mesh as building it again, in a
+// fraction of the time (building is an OpenMesh add_face per face, 0.8 s on the
+// 1.76-million-face part).
+std::unique_ptr<Surface> copy_of(const Surface& tagged) {
+  auto s = std::make_unique<Surface>();
+  s->mesh = tagged.mesh;
+  // Surface's constructor adds its properties in one order, so the handles name the same ones
+  FEAPREP_ASSERT(s->original_vertex == tagged.original_vertex && s->original_face == tagged.original_face &&
+                 s->region == tagged.region);
+  s->region_names = tagged.region_names;
   return s;
 }
 
@@ -198,7 +212,7 @@ Shape simplify_and_mesh(const Study& st, const LoopOptions& o, const Part& part,
     auto t = Clock::now();
     RunGuard::stage(it + "simplify");
     progress(it + "simplifying " + std::to_string(part.soup.faces.size()) + " faces", true);
-    out.surface = tagged_original(st, part);
+    out.surface = copy_of(*part.tagged);
     SimplifyOptions so;
     so.volume_tol = o.volume_tol;
     so.threads = st.solver.threads;
@@ -309,12 +323,14 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
   const double r_min = o.r_min > 0 ? o.r_min : 5e-4 * part.diag;
   const double r_max = o.r_max > 0 ? o.r_max : 0.05 * part.diag;
   if (!(r_min <= r_max)) throw Error("loop", st.path, "", -1, "r_min must not exceed r_max");
-  {
-    std::set<std::pair<int, int>> edge_set;
-    for (const auto& f : part.soup.faces)
-      for (int k = 0; k < 3; ++k) edge_set.insert(std::minmax(f[k], f[(k + 1) % 3]));
-    part.edges.assign(edge_set.begin(), edge_set.end());
-  }
+  // the edges, each once, in order (sorted and made unique: a std::set of them took seconds on
+  // the 1.76-million-face part)
+  for (const auto& f : part.soup.faces)
+    for (int k = 0; k < 3; ++k) part.edges.push_back(std::minmax(f[k], f[(k + 1) % 3]));
+  sort_by_key_then(&part.edges, static_cast<long>(part.soup.points.size()),
+                   [](const std::pair<int, int>& e) { return static_cast<long>(e.first); },
+                   [](const std::pair<int, int>& a, const std::pair<int, int>& b) { return a.second < b.second; });
+  part.edges.erase(std::unique(part.edges.begin(), part.edges.end()), part.edges.end());
   if (o.curvature_cap) part.curvature = smooth_curvature(part.soup.points, part.soup.faces);
   part.tagged = tagged_original(st, part);
   part.units = "length " + st.length_unit + ", force " + st.force_unit + ", stress " + st.force_unit + "/" +
@@ -490,7 +506,7 @@ LoopSummary run_loop(const Study& st, const LoopOptions& o, const Progress& prog
       // simplified surface, the next iteration (same surface, same size map) would repeat
       // this one exactly.
       const auto tc = Clock::now();
-      auto ns = tagged_original(st, part);
+      auto ns = copy_of(*part.tagged);
       SimplifyOptions so;
       so.volume_tol = o.volume_tol;
       so.threads = st.solver.threads;
