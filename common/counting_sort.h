@@ -87,12 +87,12 @@ void counting_sort_in_parts(long n, long n_keys, int parts, int threads, KeysOf&
 // a second.
 template <class T, class Key, class Less>
 void sort_by_key_then(std::vector<T>* items, long n_keys, Key&& key, Less&& less) {
-  std::vector<int> start(n_keys + 1, 0);
+  std::vector<long> start(n_keys + 1, 0);
   for (const T& x : *items) ++start[key(x) + 1];
   for (long k = 0; k < n_keys; ++k) start[k + 1] += start[k];
   std::vector<T> out(items->size());
   {
-    std::vector<int> at(start.begin(), start.end() - 1);
+    std::vector<long> at(start.begin(), start.end() - 1);
     for (const T& x : *items) out[at[key(x)]++] = x;
   }
   for (long k = 0; k < n_keys; ++k)

@@ -1,5 +1,6 @@
-// radii_fit.cpp: the Ceres problem of radii_fit.h (automatic derivatives, sparse normal
-// Cholesky through SuiteSparse: one 1-parameter block per vertex, coupled along edges).
+// radii_fit.cpp: the Ceres problem of radii_fit.h (automatic derivatives, one 1-parameter block
+// per vertex, coupled along edges; each step by sparse normal Cholesky through SuiteSparse, or
+// on large parts by conjugate gradients, RadiusFitOptions::iterative_from).
 #include "loop/radii_fit.h"
 
 #include <chrono>
@@ -64,7 +65,16 @@ std::vector<double> fit_radii(const std::vector<double>& target, const std::vect
     problem.SetParameterUpperBound(&x[i], 0, hi);
   }
   ceres::Solver::Options so;
-  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  const bool iterative = static_cast<long>(n) >= o.iterative_from;
+  if (iterative) {
+    so.linear_solver_type = ceres::CGNR;
+    so.preconditioner_type = ceres::JACOBI;
+    // each step to 1e-3 of its residual (Ceres' default 0.1 took one more step on the large
+    // part and left the radii up to 0.3% from the factorization's, this 0.17%)
+    so.eta = 1e-3;
+  } else {
+    so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  }
   so.max_num_iterations = o.max_iterations;
   so.logging_type = ceres::SILENT;
   so.num_threads = 2;
@@ -74,6 +84,7 @@ std::vector<double> fit_radii(const std::vector<double>& target, const std::vect
   std::vector<double> r(n);
   for (size_t i = 0; i < n; ++i) r[i] = std::exp(x[i]);
   if (summary) {
+    summary->iterative = iterative;
     summary->iterations = static_cast<int>(s.iterations.size());
     summary->initial_cost = s.initial_cost;
     summary->final_cost = s.final_cost;

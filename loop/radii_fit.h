@@ -20,9 +20,16 @@ struct RadiusFitOptions {
   double huber = 0.7;        // Huber threshold in log units (0.7: a factor of 2)
   double r_min = 0, r_max = 0;  // bounds, > 0 (the loop sets them from the study)
   int max_iterations = 50;
+  // Vertices from which the steps are solved by conjugate gradients (Ceres' CGNR, Jacobi
+  // preconditioner) instead of a sparse Cholesky factorization. The normal equations are a
+  // graph Laplacian plus a diagonal, well conditioned: on the 880,000-vertex large part the
+  // loop's first fit took 182 s with the factorization (12.5 s a step), 69 s with conjugate
+  // gradients, to the same cost. Below it the factorization is exact and quick.
+  long iterative_from = 100000;
 };
 
 struct RadiusFitSummary {
+  bool iterative = false;  // the steps were solved by conjugate gradients
   int iterations = 0;
   double initial_cost = 0, final_cost = 0, seconds = 0;
   std::string report;  // Ceres' one-line brief report

@@ -150,7 +150,8 @@ ValidationReport validate_soup(const TriangleSoup& soup, const std::string& file
     while (j < he.size() && he[j].key == he[i].key) ++j;
     const long count = static_cast<long>(j - i);
     const int a = static_cast<int>(he[i].key >> 32), b = static_cast<int>(he[i].key & 0xffffffffu);
-    // (the edge's name only for a message: made for each of millions of edges it took 0.3 s)
+    // (the edge's name only for a message: made for each of the large part's 2.6 million edges
+    // it took about 0.2 s)
     auto edge = [&] { return "(" + std::to_string(a) + ", " + std::to_string(b) + ")"; };
     if (count == 1) {
       ++rep.boundary_edges;

@@ -4,6 +4,7 @@
 // the state file that --resume reads.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <random>
@@ -193,6 +194,35 @@ TEST(RadiiFit, FollowsTheTargetsSmoothlyWithinTheBounds) {
   EXPECT_GT(r[45], 2.5);  // right: near the bound 3
   EXPECT_GT(r[10], 0.3);  // the robust loss and the smoothness keep the artefact local
   for (int i = 0; i + 1 < n; ++i) EXPECT_LT(std::abs(std::log(r[i + 1] / r[i])), 1.0) << i;
+}
+
+// Conjugate gradients (as on parts from RadiusFitOptions::iterative_from vertices on) reach the
+// radii of the factorization: a 60 x 60 grid of vertices, targets varying across it, a few wild.
+TEST(RadiiFit, ConjugateGradientsGiveTheFactorizationsRadii) {
+  const int w = 60, n = w * w;
+  std::vector<double> target(n), prev(n, 1.5);
+  std::vector<std::pair<int, int>> edges;
+  for (int y = 0; y < w; ++y)
+    for (int x = 0; x < w; ++x) {
+      const int i = y * w + x;
+      target[i] = 0.4 + 2 * (0.5 + 0.5 * std::sin(x / 7.0) * std::cos(y / 5.0));
+      if (i % 397 == 0) target[i] *= 30;
+      if (x + 1 < w) edges.push_back({i, i + 1});
+      if (y + 1 < w) edges.push_back({i, i + w});
+    }
+  RadiusFitOptions o;
+  o.r_min = 0.05;
+  o.r_max = 5;
+  RadiusFitSummary direct, cg;
+  const std::vector<double> a = fit_radii(target, prev, edges, o, &direct);
+  o.iterative_from = 0;
+  const std::vector<double> b = fit_radii(target, prev, edges, o, &cg);
+  EXPECT_FALSE(direct.iterative);
+  EXPECT_TRUE(cg.iterative);
+  EXPECT_NEAR(cg.final_cost, direct.final_cost, 1e-6 * direct.final_cost);
+  double worst = 0;
+  for (int i = 0; i < n; ++i) worst = std::max(worst, std::abs(b[i] - a[i]) / a[i]);
+  EXPECT_LT(worst, 1e-2);
 }
 
 TEST(LoopState, RoundTripsExactlyAndRefusesDamagedFiles) {
