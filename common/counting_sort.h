@@ -1,6 +1,6 @@
 // counting_sort.h: a stable counting sort of items by small integer keys, in parts side by
 // side. Used for the per-pass indexes (zones by face, faces by grid cell), which are rebuilt
-// often over millions of items.
+// often over millions of items, and for the sorts of validation (sort_by_key_then, below).
 //
 // Item i in [0, n) has the keys that keys_of(i, fn) passes to fn (none, one or several, each in
 // [0, n_keys)). The result is CSR: the items of key k are written at positions
@@ -79,22 +79,21 @@ void counting_sort_in_parts(long n, long n_keys, int parts, int threads, KeysOf&
   });
 }
 
-// Sorts items by key(item) in [0, n_keys), and by `less` among items of one key: a counting
-// sort by the key, then std::sort within each key's run. When less orders every pair of items
-// of one key, the result is that of std::sort by (key, less). Made for keys that are vertex ids
-// with a few items each (the edges or faces of a mesh by their smallest vertex): linear in the
-// items, where std::sort of the 5.3 million half-edges of a 1.76-million-face part takes most of
-// a second.
+// Sorts items by key(item) in [0, n_keys), and by `less` among items of one key: the counting
+// sort above by the key (one part), then std::sort within each key's run. When less orders every
+// pair of items of one key, the result is that of std::sort by (key, less). Made for keys that
+// are vertex ids with a few items each (the edges or faces of a mesh by their smallest vertex):
+// linear in the items, where std::sort of the 5.3 million half-edges of a 1.76-million-face part
+// takes most of a second.
 template <class T, class Key, class Less>
 void sort_by_key_then(std::vector<T>* items, long n_keys, Key&& key, Less&& less) {
-  std::vector<long> start(n_keys + 1, 0);
-  for (const T& x : *items) ++start[key(x) + 1];
-  for (long k = 0; k < n_keys; ++k) start[k + 1] += start[k];
-  std::vector<T> out(items->size());
-  {
-    std::vector<long> at(start.begin(), start.end() - 1);
-    for (const T& x : *items) out[at[key(x)]++] = x;
-  }
+  const std::vector<T>& in = *items;
+  std::vector<T> out;
+  std::vector<int> start;
+  std::vector<std::vector<int>> scratch;
+  counting_sort_in_parts(
+      static_cast<long>(in.size()), n_keys, 1, 1, [&](long i, auto&& fn) { fn(key(in[i])); },
+      [&](long total) { out.resize(total); }, [&](long at, long i) { out[at] = in[i]; }, &start, &scratch);
   for (long k = 0; k < n_keys; ++k)
     if (start[k + 1] - start[k] > 1) std::sort(out.begin() + start[k], out.begin() + start[k + 1], less);
   items->swap(out);

@@ -237,12 +237,13 @@ std::uint32_t morton(const std::array<double, 3>& p, const P3& lo, const P3& ext
 // `order` sorted by the 30-bit codes of its items, stably: three counting sorts by 10 bits
 // each, the lowest first (std::stable_sort's order, in linear time).
 void sort_by_code(std::vector<int>* order, const std::vector<std::uint32_t>& code) {
-  std::vector<int> sorted(order->size());
+  std::vector<int> sorted, start;
+  std::vector<std::vector<int>> scratch;
   for (int shift = 0; shift < 30; shift += 10) {
-    std::vector<int> at(1025, 0);
-    for (int i : *order) ++at[((code[i] >> shift) & 1023) + 1];
-    for (int k = 0; k < 1024; ++k) at[k + 1] += at[k];
-    for (int i : *order) sorted[at[(code[i] >> shift) & 1023]++] = i;
+    const std::vector<int>& in = *order;
+    counting_sort_in_parts(
+        static_cast<long>(in.size()), 1024, 1, 1, [&](long t, auto&& fn) { fn((code[in[t]] >> shift) & 1023); },
+        [&](long total) { sorted.resize(total); }, [&](long at, long t) { sorted[at] = in[t]; }, &start, &scratch);
     order->swap(sorted);
   }
 }
