@@ -75,6 +75,7 @@ nlohmann::json to_json(const SimplifySummary& s, const StageTimes& st, const Val
       {"boundary_edges", v.boundary_edges},
       {"components", v.components},
       {"passes", s.passes},
+      {"compactions", s.compactions},
       {"termination", to_string(s.termination)},
       {"faces_in", s.faces_in},
       {"faces_out", s.faces_out},
@@ -92,7 +93,7 @@ nlohmann::json to_json(const SimplifySummary& s, const StageTimes& st, const Val
       {"radius_min", s.radius_min},
       {"radius_max", s.radius_max},
       {"time", {{"select", s.t_select}, {"gather", s.t_gather}, {"kernels", s.t_kernels},
-                {"apply", s.t_apply}, {"general", s.t_general}, {"total", s.t_total}, {"read", st.read},
+                {"apply", s.t_apply}, {"general", s.t_general}, {"total", s.t_total}, {"compact", s.t_compact}, {"read", st.read},
                 {"validate", st.validate}, {"build", st.build}, {"write", st.write}, {"command", st.command}}},
   };
 }
@@ -177,11 +178,11 @@ int run(const SimplifyArgs& a) {
               << ", command " << times.command << "\n"
               << "output    " << a.out << "\n";
     if (a.verbose) {
-      std::cout << "pass  candidates  removed  faces_after  select  gather  kernels  apply (s)\n";
+      std::cout << "pass  candidates  removed  faces_after  select  gather  kernels  apply (s)  (c: began by compacting)\n";
       for (size_t i = 0; i < sum.pass_log.size(); ++i) {
         const PassRecord& p = sum.pass_log[i];
-        std::printf("%4zu  %10ld  %7ld  %11ld  %6.4f  %6.4f  %7.4f  %6.4f\n", i + 1, p.candidates, p.removed,
-                    p.faces_after, p.t_select, p.t_gather, p.t_kernels, p.t_apply);
+        std::printf("%4zu  %10ld  %7ld  %11ld  %6.4f  %6.4f  %7.4f  %6.4f%s\n", i + 1, p.candidates, p.removed,
+                    p.faces_after, p.t_select, p.t_gather, p.t_kernels, p.t_apply, p.compacted ? "  c" : "");
       }
     }
   }

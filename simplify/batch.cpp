@@ -118,7 +118,7 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vec
     L.open[g] = c.open ? 1 : 0;
     L.allowed[g] = c.allowed;
     int z = L.zone_begin[g];
-    L.zone_id[z] = c.v.idx();  // its own zone (error_zones.h: zone = vertex idx as built)
+    L.zone_id[z] = zones.of_vertex[c.v.idx()];  // its own zone
     L.zone_hint[z++] = -1;
     const int nf = c.open ? c.n - 1 : c.n;
     for (int k = 0; k < nf; ++k) {

@@ -14,6 +14,8 @@ void ErrorZones::init(const Surface& s, const std::vector<double>& radii, int th
   const long n = static_cast<long>(s.mesh.n_vertices());
   sphere.resize(4 * n);
   face.assign(n, -1);
+  of_vertex.resize(n);
+  for (long z = 0; z < n; ++z) of_vertex[z] = static_cast<int>(z);
   parallel_for(n, threads, 16384, [&](long z) {
     const Mesh::VertexHandle v(static_cast<int>(z));
     const auto& p = s.mesh.point(v);

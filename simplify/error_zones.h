@@ -20,6 +20,9 @@ struct ErrorZones {
   // ZoneTable)
   std::vector<double> sphere;
   std::vector<int> face;        // per zone: assigned face idx, -1 = inactive
+  // per vertex idx: its zone (the vertex's index as built, until the mesh is compacted between
+  // passes: compact_state.cpp)
+  std::vector<int> of_vertex;
   OpenMesh::Vec3d center(int z) const { return {sphere[4 * z], sphere[4 * z + 1], sphere[4 * z + 2]}; }
   double radius(int z) const { return sphere[4 * z + 3]; }
 

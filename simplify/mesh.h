@@ -49,4 +49,11 @@ void collapse_halfedge(Mesh& m, Mesh::HalfedgeHandle h, bool closed = false);
 // simplification has deleted nearly everything). Handles into the old mesh become invalid.
 void compact_surface(Surface* s);
 
+// Drops the deleted elements of s->mesh in place, keeping the live ones in their order and the
+// half-edge structure as it is: every vertex keeps its outgoing half-edge, every edge its two
+// half-edges in their order, every face its first half-edge (compact_state.cpp; used between
+// passes, where an order that changed would change the result). vertex_map and face_map get
+// the new index of every old slot, -1 for a deleted one.
+void compact_in_order(Surface* s, std::vector<int>* vertex_map, std::vector<int>* face_map, int threads = 1);
+
 }  // namespace feaprep

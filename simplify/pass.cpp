@@ -243,6 +243,17 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
 
   // 1. survey, sort, independent set
   auto t0 = Clock::now();
+  // The grid is rebuilt (on demand, st->query_grid) when its faces have grown (4x fewer faces:
+  // edges about 2x longer) or when the copies of changed faces outnumber the live faces.
+  if (!st->grid_ready || st->live_faces * 4 < st->grid.faces_at_build() ||
+      st->grid.added_since_build() > 4 * st->live_faces)
+    st->grid_ready = false;
+  // A mesh with mostly dead slots is compacted (SimplifyOptions::compact_below).
+  if (st->live_vertices < options.compact_below * static_cast<double>(m.n_vertices())) {
+    compact_pass_state(st);
+    res.compacted = true;
+    res.t_compact = seconds_since(t0);
+  }
   // only live vertices are surveyed; vertices that no removal could take last time, and whose
   // ring has not changed since, would give the same answer again: they are left out (which
   // lets their neighbours be candidates)
@@ -270,11 +281,6 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
   }
   PassCandidates& pc = st->candidates;
   gather_candidates(s, st->zones, chosen, survey.allowed, st->threads, &st->ring_scratch, &pc);
-  // The grid is rebuilt (on demand, st->query_grid) when its faces have grown (4x fewer faces:
-  // edges about 2x longer) or when the copies of changed faces outnumber the live faces.
-  if (!st->grid_ready || st->live_faces * 4 < st->grid.faces_at_build() ||
-      st->grid.added_since_build() > 4 * st->live_faces)
-    st->grid_ready = false;
   res.t_gather = seconds_since(t0);
 
   // 3. kernels

@@ -22,6 +22,8 @@ struct PassResult {
   long half_edge = 0, general = 0;
   long rejected_kernel = 0, rejected_volume = 0, rejected_topology = 0, rejected_intersection = 0;
   double t_select = 0, t_gather = 0, t_kernels = 0, t_apply = 0, t_general = 0;
+  bool compacted = false;  // the mesh was compacted at the start (its time is in t_select)
+  double t_compact = 0;
   bool target_reached = false;
   long removed() const { return half_edge + general; }
 };
@@ -119,6 +121,10 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vec
 // zone_slot (ring slots); register the changed faces in the grid.
 void apply_collapse(PassState* st, ApplyScope* scope, const Candidate& c, const Mesh::HalfedgeHandle* h,
                     int j, const int* zone_ids, const int* zone_slot, int n_zones);
+
+// compact_state.cpp: compacts the mesh (compact_in_order) and renames what the state keeps per
+// vertex and per face, the grid's copies included.
+void compact_pass_state(PassState* st);
 
 // general_removal.cpp: remove v (closed ring) by a re-triangulation of its hole chosen by
 // dynamic programming, under the zone, flip, topology, volume and intersection tests.

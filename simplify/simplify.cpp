@@ -40,6 +40,8 @@ bool SimplifyOptions::is_valid(std::string* why) const {
   if (!(general_removal_start >= 0 && general_removal_start <= 1))
     return no("general_removal_start = " + std::to_string(general_removal_start) + ": must be in [0, 1]");
   if (target_faces < 0) return no("target_faces = " + std::to_string(target_faces) + ": must be >= 0");
+  if (!(compact_below >= 0 && compact_below <= 1))
+    return no("compact_below = " + std::to_string(compact_below) + ": must be in [0, 1]");
   if (max_passes < 0) return no("max_passes = " + std::to_string(max_passes) + ": must be >= 0");
   if (threads < 0) return no("threads = " + std::to_string(threads) + ": must be >= 0");
   return true;
@@ -180,7 +182,9 @@ SimplifySummary simplify(Surface* s, const std::vector<double>& radii, const Sim
     sum.t_kernels += r.t_kernels;
     sum.t_apply += r.t_apply;
     sum.t_general += r.t_general;
-    sum.pass_log.push_back({r.candidates, r.removed(), st.live_faces, r.t_select, r.t_gather, r.t_kernels,
+    sum.compactions += r.compacted ? 1 : 0;
+    sum.t_compact += r.t_compact;
+    sum.pass_log.push_back({r.candidates, r.removed(), st.live_faces, r.compacted, r.t_select, r.t_gather, r.t_kernels,
                             r.t_apply + r.t_general});
     if (r.target_reached || (options.target_faces > 0 && st.live_faces <= options.target_faces)) {
       sum.termination = Termination::TargetReached;
@@ -229,7 +233,8 @@ std::string SimplifySummary::full() const {
     << " threads)\n"
     << "  faces     " << faces_in << " -> " << faces_out << "\n"
     << "  vertices  " << vertices_in << " -> " << vertices_out << "\n"
-    << "  passes    " << passes << " (" << to_string(termination) << ")\n"
+    << "  passes    " << passes << " (" << to_string(termination) << "; mesh compacted " << compactions
+    << (compactions == 1 ? " time, " : " times, ") << t_compact << " s)\n"
     << "  removed   " << half_edge_removals << " by half-edge collapse, " << general_removals
     << " by general removal\n"
     << "  refused   " << rejected_kernel << " kernel (flip/zone), " << rejected_volume << " volume, "

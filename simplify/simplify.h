@@ -48,6 +48,11 @@ struct SimplifyOptions {
   bool general_removal = true;
   double general_removal_start = 0.02;
 
+  // Between passes the working mesh drops its deleted slots once fewer than this share of its
+  // vertex slots are live: each pass deletes about a quarter of the vertices, and a mesh spread over memory with holes is
+  // slower to walk. The result does not depend on it, only the time. 0: never.
+  double compact_below = 0.5;
+
   long target_faces = 0;  // stop once the face count is at or below this; 0 = no target
   int max_passes = 0;     // 0 = until a pass removes nothing
   int threads = 0;        // CPU threads; 0 = all hardware threads
@@ -63,6 +68,7 @@ const char* to_string(Termination t);
 // One row per pass.
 struct PassRecord {
   long candidates = 0, removed = 0, faces_after = 0;
+  bool compacted = false;  // the pass began by compacting the mesh (SimplifyOptions::compact_below)
   double t_select = 0, t_gather = 0, t_kernels = 0, t_apply = 0;
 };
 
@@ -72,6 +78,8 @@ struct SimplifySummary {
   std::string backend_notice;  // why the backend fell back to the CPU during the run, if it did
   int threads_requested = 0, threads_used = -1;
   int passes = 0;
+  int compactions = 0;     // times the mesh was compacted between passes (compact_below)
+  double t_compact = 0;    // their time (part of t_select)
   long faces_in = -1, faces_out = -1, vertices_in = -1, vertices_out = -1;
   long half_edge_removals = 0;  // vertices removed by half-edge collapse
   long general_removals = 0;    // vertices removed by general re-triangulation (paper 4.2)

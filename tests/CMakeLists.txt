@@ -29,6 +29,7 @@ add_executable(unit_tests
   simplify/validate_test.cpp
   simplify/simplify_test.cpp
   simplify/independent_set_test.cpp
+  simplify/compact_state_test.cpp
   simplify/batch_test.cpp
   common/counting_sort_test.cpp
   common/parallel_for_test.cpp)

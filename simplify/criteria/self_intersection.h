@@ -82,6 +82,7 @@ class NodePool {
     return static_cast<int>(size_++);
   }
   const Node& operator[](int i) const { return blocks_[i >> kBlockBits][i & ((1 << kBlockBits) - 1)]; }
+  Node& at(int i) { return blocks_[i >> kBlockBits][i & ((1 << kBlockBits) - 1)]; }
   size_t size() const { return size_; }
   void clear() { size_ = 0; }  // keeps the blocks
 
@@ -105,6 +106,10 @@ class FaceGrid {
   void add(Mesh::FaceHandle f, const Vec3& a, const Vec3& b, const Vec3& c, int pool);
   // Makes every copy of f stale (f was deleted).
   void retire(Mesh::FaceHandle f) { next_version(f.idx()); }
+  // The mesh's faces were renumbered (compact_in_order): old face f is now face_map[f], or gone
+  // (-1). Every copy follows its face; copies of faces that are gone stay stale for good. The
+  // cells stay as they are.
+  void rename_faces(const std::vector<int>& face_map, int n_faces);
   // Faces added since the last build (stale copies pile up; rebuild when there are many).
   long added_since_build() const;
   long faces_at_build() const { return faces_at_build_; }
