@@ -17,12 +17,13 @@
 namespace feaprep {
 namespace {
 
-// New index of every slot (-1: deleted), in slot order; returns the number of live slots.
-template <class IsDeleted>
-int number_live(long n, IsDeleted&& deleted, std::vector<int>* map) {
+// New index of every slot (-1: deleted), in slot order, from the slots' statuses (OpenMesh keeps
+// them in one array per element type); returns the number of live slots.
+int number_live(const std::vector<OpenMesh::Attributes::StatusInfo>& status, std::vector<int>* map) {
+  const long n = static_cast<long>(status.size());
   map->resize(n);
   int next = 0;
-  for (long i = 0; i < n; ++i) (*map)[i] = deleted(i) ? -1 : next++;
+  for (long i = 0; i < n; ++i) (*map)[i] = status[i].deleted() ? -1 : next++;
   return next;
 }
 
@@ -52,9 +53,9 @@ void compact_in_order(Surface* s, std::vector<int>* vertex_map, std::vector<int>
   // (their loops write nothing that another reads).
   int nv = 0, ne = 0, nf = 0;
   parallel_for(3, threads, 1, [&](long k) {
-    if (k == 0) nv = number_live(m.n_vertices(), [&](long i) { return m.status(Mesh::VertexHandle(i)).deleted(); }, &vmap);
-    if (k == 1) ne = number_live(m.n_edges(), [&](long i) { return m.status(Mesh::EdgeHandle(i)).deleted(); }, &emap);
-    if (k == 2) nf = number_live(m.n_faces(), [&](long i) { return m.status(Mesh::FaceHandle(i)).deleted(); }, &fmap);
+    if (k == 0) nv = number_live(m.property(m.vertex_status_pph()).data_vector(), &vmap);
+    if (k == 1) ne = number_live(m.property(m.edge_status_pph()).data_vector(), &emap);
+    if (k == 2) nf = number_live(m.property(m.face_status_pph()).data_vector(), &fmap);
   });
   // half-edge 2e + k of edge e becomes 2 emap[e] + k
   auto he = [&](Mesh::HalfedgeHandle h) {
@@ -124,26 +125,33 @@ void compact_pass_state(PassState* st) {
   std::vector<int> vmap, fmap;
   compact_in_order(st->s, &vmap, &fmap, st->threads);
   const long nv = static_cast<long>(st->s->mesh.n_vertices());
-  // per vertex
-  move_to(&st->zones.of_vertex, vmap, nv);
-  move_to(&st->stuck, vmap, nv);
-  move_to(&st->dirty, vmap, nv);
-  move_to(&st->survey.curvature, vmap, nv);
-  move_to(&st->survey.allowed, vmap, nv);
-  st->blocked.assign(nv, 0);  // all 0 between passes
-  st->live.resize(nv);
-  for (int i = 0; i < nv; ++i) st->live[i] = i;
-  // per zone: its face
-  for (int& f : st->zones.face)
-    if (f >= 0) {
-      FEAPREP_ASSERT(fmap[f] >= 0);  // zones sit on live faces
-      f = fmap[f];
+  // per vertex, and per zone its face; each array on its own, side by side
+  std::vector<int>& zone_face = st->zones.face;
+  parallel_for(7, st->threads, 1, [&](long k) {
+    switch (k) {
+      case 0: move_to(&st->zones.of_vertex, vmap, nv); break;
+      case 1: move_to(&st->stuck, vmap, nv); break;
+      case 2: move_to(&st->dirty, vmap, nv); break;
+      case 3: move_to(&st->survey.curvature, vmap, nv); break;
+      case 4: move_to(&st->survey.allowed, vmap, nv); break;
+      case 5:
+        st->blocked.assign(nv, 0);  // all 0 between passes
+        st->live.resize(nv);
+        for (int i = 0; i < nv; ++i) st->live[i] = i;
+        break;
+      default:
+        for (int& f : zone_face)
+          if (f >= 0) {
+            FEAPREP_ASSERT(fmap[f] >= 0);  // zones sit on live faces
+            f = fmap[f];
+          }
     }
+  });
   // the zone index's face slots are set again by the next pass
   st->zones.slot.clear();
   st->zones.indexed.clear();
   // the grid's copies name faces by index
-  if (st->grid_ready) st->grid.rename_faces(fmap, static_cast<int>(st->s->mesh.n_faces()));
+  if (st->grid_ready) st->grid.rename_faces(fmap, static_cast<int>(st->s->mesh.n_faces()), st->threads);
 }
 
 }  // namespace feaprep

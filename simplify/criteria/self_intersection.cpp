@@ -378,7 +378,7 @@ void FaceGrid::cell_range(const Vec3& lo, const Vec3& hi, int* c0, int* c1) cons
   }
 }
 
-void FaceGrid::rename_faces(const std::vector<int>& face_map, int n_faces) {
+void FaceGrid::rename_faces(const std::vector<int>& face_map, int n_faces, int threads) {
   // a version that no face reaches: a face's version counts its adds since the last build
   constexpr std::uint32_t kNeverCurrent = std::numeric_limits<std::uint32_t>::max();
   FEAPREP_ASSERT(n_faces > 0);
@@ -388,12 +388,14 @@ void FaceGrid::rename_faces(const std::vector<int>& face_map, int n_faces) {
     if (to < 0) b.version = kNeverCurrent;
   };
   const long n_items = start_.empty() ? 0 : start_.back();
-  for (long i = 0; i < n_items; ++i) rename(items_[i]);
+  parallel_for(n_items, threads, 65536, [&](long i) { rename(items_[i]); });
   for (auto& pool : pools_)
-    for (size_t i = 0; i < pool.size(); ++i) rename(pool.at(static_cast<int>(i)).first);
+    parallel_for(static_cast<long>(pool.size()), threads, 65536, [&](long i) { rename(pool.at(static_cast<int>(i)).first); });
   std::vector<std::uint32_t> version(n_faces, 0u);
-  for (size_t f = 0; f < face_map.size() && f < version_.size(); ++f)
+  const long n_old = static_cast<long>(std::min(face_map.size(), version_.size()));
+  parallel_for(n_old, threads, 65536, [&](long f) {
     if (face_map[f] >= 0) version[face_map[f]] = version_[f];
+  });
   version_.swap(version);
 }
 

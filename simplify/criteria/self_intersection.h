@@ -109,7 +109,7 @@ class FaceGrid {
   // The mesh's faces were renumbered (compact_in_order): old face f is now face_map[f], or gone
   // (-1). Every copy follows its face; copies of faces that are gone stay stale for good. The
   // cells stay as they are.
-  void rename_faces(const std::vector<int>& face_map, int n_faces);
+  void rename_faces(const std::vector<int>& face_map, int n_faces, int threads);
   // Faces added since the last build (stale copies pile up; rebuild when there are many).
   long added_since_build() const;
   long faces_at_build() const { return faces_at_build_; }
