@@ -251,29 +251,49 @@ bool triangles_conflict(const TriRef& a, const TriRef& b, double eps) {
 }
 
 
-BoxedFace FaceGrid::boxed(int face, const Vec3& a, const Vec3& b, const Vec3& c) {
-  BoxedFace box;
-  box.face = face;
-  box.version = 0;
-  Vec3 lo = a, hi = a;
-  lo.minimize(b);
-  hi.maximize(b);
-  lo.minimize(c);
-  hi.maximize(c);
-  for (int k = 0; k < 3; ++k) {
-    box.lo[k] = float_round_down(lo[k]);
-    box.hi[k] = float_round_up(hi[k]);
-  }
-  return box;
+namespace {
+
+// A triangle's box, its corners' minimum and maximum.
+std::array<Vec3, 2> box_of(const Vec3& a, const Vec3& b, const Vec3& c) {
+  std::array<Vec3, 2> x = {a, a};
+  x[0].minimize(b);
+  x[1].maximize(b);
+  x[0].minimize(c);
+  x[1].maximize(c);
+  return x;
 }
 
-BoxedFace FaceGrid::boxed(const Mesh& m, Mesh::FaceHandle f) {
+// A live face's box in float, rounded outward: lo[3], hi[3].
+std::array<float, 6> float_box(const Mesh& m, Mesh::FaceHandle f) {
   auto he = m.halfedge_handle(f);
   const Vec3& a = m.point(m.to_vertex_handle(he));
   he = m.next_halfedge_handle(he);
   const Vec3& b = m.point(m.to_vertex_handle(he));
   he = m.next_halfedge_handle(he);
-  return boxed(f.idx(), a, b, m.point(m.to_vertex_handle(he)));
+  const std::array<Vec3, 2> x = box_of(a, b, m.point(m.to_vertex_handle(he)));
+  std::array<float, 6> out;
+  for (int k = 0; k < 3; ++k) {
+    out[k] = float_round_down(x[0][k]);
+    out[3 + k] = float_round_up(x[1][k]);
+  }
+  return out;
+}
+
+BoxedFace boxed_from(int face, const QBox& q) {
+  BoxedFace b;
+  b.face = face;
+  for (int k = 0; k < 3; ++k) {
+    b.lo[k] = static_cast<std::int16_t>(q.lo[k]);
+    b.hi[k] = static_cast<std::int16_t>(q.hi[k]);
+  }
+  return b;
+}
+
+}  // namespace
+
+BoxedFace FaceGrid::boxed(int face, const Vec3& a, const Vec3& b, const Vec3& c) const {
+  const std::array<Vec3, 2> x = box_of(a, b, c);
+  return boxed_from(face, quantize(x[0], x[1]));
 }
 
 void FaceGrid::build(const Mesh& m, long max_cells, int threads) {
@@ -290,21 +310,22 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads) {
       },
       [&](long total) { live.resize(total); }, [&](long at, long f) { live[at] = static_cast<int>(f); }, &live_start_,
       &slot_);
-  std::vector<BoxedFace>& boxes = boxes_;
-  boxes.resize(live.size());
+  // boxes in float first (the grid's units come from their sizes and bounds), in quanta below
+  std::vector<std::array<float, 6>>& fboxes = fboxes_;
+  fboxes.resize(live.size());
   // each face's extent (its box's longest side) goes to a compact array, so that their sum,
   // the one step here that must run in order (a sum of doubles depends on its order), reads 4
-  // bytes a face rather than the boxes' 32; the bounds are exact in any order, found in parts
+  // bytes a face rather than the boxes' 24; the bounds are exact in any order, found in parts
   std::vector<float>& extent = extent_;
   extent.resize(live.size());
   parallel_for(static_cast<long>(live.size()), threads, 8192, [&](long i) {
-    const BoxedFace b = boxed(m, Mesh::FaceHandle(live[i]));
-    boxes[i] = b;
-    extent[i] = std::max({b.hi[0] - b.lo[0], b.hi[1] - b.lo[1], b.hi[2] - b.lo[2]});
+    const std::array<float, 6> b = float_box(m, Mesh::FaceHandle(live[i]));
+    fboxes[i] = b;
+    extent[i] = std::max({b[3] - b[0], b[4] - b[1], b[5] - b[2]});
   });
-  faces_at_build_ = static_cast<long>(boxes.size());
+  faces_at_build_ = static_cast<long>(fboxes.size());
   version_.assign(n_slots, 0u);  // every copy made here is version 0, the current one
-  const long n_boxes = static_cast<long>(boxes.size());
+  const long n_boxes = static_cast<long>(fboxes.size());
   const int bound_parts = n_boxes < 65536 ? 1 : std::max(1, threads);
   const std::array<Vec3, 2> empty = {Vec3(INFINITY, INFINITY, INFINITY), Vec3(-INFINITY, -INFINITY, -INFINITY)};
   std::vector<std::array<Vec3, 2>> bounds(bound_parts, empty);
@@ -312,8 +333,8 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads) {
     long b, e;
     piece_of(n_boxes, bound_parts, p, &b, &e);
     for (long i = b; i < e; ++i) {
-      bounds[p][0].minimize(Vec3(boxes[i].lo[0], boxes[i].lo[1], boxes[i].lo[2]));
-      bounds[p][1].maximize(Vec3(boxes[i].hi[0], boxes[i].hi[1], boxes[i].hi[2]));
+      bounds[p][0].minimize(Vec3(fboxes[i][0], fboxes[i][1], fboxes[i][2]));
+      bounds[p][1].maximize(Vec3(fboxes[i][3], fboxes[i][4], fboxes[i][5]));
     }
   });
   Vec3 lo = empty[0], hi = empty[1];
@@ -321,76 +342,85 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads) {
     lo.minimize(b[0]);
     hi.maximize(b[1]);
   }
+  if (fboxes.empty()) lo = hi = Vec3(0, 0, 0);
   double extent_sum = 0;
   for (const float e : extent) extent_sum += e;
   const Vec3 ext = hi - lo;
-  double cell = boxes.empty() ? 1.0 : extent_sum / boxes.size();
-  // enlarge the cell until the grid is small enough
+  double cell = fboxes.empty() ? 1.0 : extent_sum / fboxes.size();
+  // enlarge the cell until the grid is small enough, and each axis fits int16 quanta
   cell = std::max(cell, 1e-12 * ext.norm());
+  constexpr long kMaxQuanta = 1L << 15;  // quanta per axis: 0 .. 32767
   for (;;) {
-    long total = 1;
-    for (int c = 0; c < 3; ++c) total *= std::max(1L, static_cast<long>(ext[c] / cell) + 1);
-    if (total <= max_cells) break;
+    long total = 1, longest = 1;
+    for (int c = 0; c < 3; ++c) {
+      const long d = std::max(1L, static_cast<long>(ext[c] / cell) + 1);
+      total *= d;
+      longest = std::max(longest, d);
+    }
+    if (total <= max_cells && longest <= kMaxQuanta) break;
     cell *= 1.25;
   }
   origin_ = lo;
   cell_ = cell;
   inv_cell_ = 1.0 / cell;
-  for (int c = 0; c < 3; ++c) dim_[c] = std::max(1, static_cast<int>(ext[c] / cell) + 1);
+  int longest = 1;
+  for (int c = 0; c < 3; ++c) {
+    dim_[c] = std::max(1, static_cast<int>(ext[c] / cell) + 1);
+    longest = std::max(longest, dim_[c]);
+  }
+  shift_ = 0;
+  while (shift_ < 10 && (static_cast<long>(longest) << (shift_ + 1)) <= kMaxQuanta) ++shift_;
+  inv_quantum_ = inv_cell_ * (1 << shift_);
+  for (int c = 0; c < 3; ++c) qmax_[c] = (dim_[c] << shift_) - 1;
   const long cells = static_cast<long>(dim_[0]) * dim_[1] * dim_[2];
   head_.assign(cells, -1);
   for (auto& pool : pools_) pool.clear();
+  // the boxes in quanta (from the float boxes, rounded outward: they hold the faces)
+  std::vector<BoxedFace>& boxes = boxes_;
+  boxes.resize(fboxes.size());
+  parallel_for(n_boxes, threads, 8192, [&](long i) {
+    const auto& f = fboxes[i];
+    boxes[i] = boxed_from(live[i], quantize(Vec3(f[0], f[1], f[2]), Vec3(f[3], f[4], f[5])));
+  });
   // the static part: faces by cell, every cell their boxes overlap, in face order
   auto cells_of = [&](long i, auto&& fn) {
     const BoxedFace& b = boxes[i];
-    int c0[3], c1[3];
-    cell_range(Vec3(b.lo[0], b.lo[1], b.lo[2]), Vec3(b.hi[0], b.hi[1], b.hi[2]), c0, c1);
-    for (int z = c0[2]; z <= c1[2]; ++z)
-      for (int y = c0[1]; y <= c1[1]; ++y)
-        for (int x = c0[0]; x <= c1[0]; ++x) fn(cell_index(x, y, z));
+    for (int z = b.lo[2] >> shift_; z <= b.hi[2] >> shift_; ++z)
+      for (int y = b.lo[1] >> shift_; y <= b.hi[1] >> shift_; ++y)
+        for (int x = b.lo[0] >> shift_; x <= b.hi[0] >> shift_; ++x) fn(cell_index(x, y, z));
   };
   auto size_items = [&](long total) {
     if (total > items_capacity_) {
       items_.reset(new BoxedFace[total]);  // left uninitialised: every slot is filled
+      item_version_.reset(new std::uint32_t[total]);
       items_capacity_ = total;
     }
   };
   const long n = static_cast<long>(boxes.size());
   counting_sort_in_parts(n, cells, counting_sort_parts(n, threads), threads, cells_of, size_items,
-                         [&](long at, long i) { items_[at] = boxes[i]; }, &start_, &slot_);
-}
-
-void FaceGrid::cell_range(const Vec3& lo, const Vec3& hi, int* c0, int* c1) const {
-  // floor(t) clamped to [0, dim - 1], decided before the conversion (a box far outside the
-  // grid must not overflow an int). Inside, t is positive and the conversion, which truncates,
-  // is floor: no call to floor, which baseline x86-64 cannot inline (this function runs for
-  // every query, every face added and twice per face of a build; on fandisk its instructions
-  // went from 12.8 to 7.5 million).
-  auto cell = [&](double x, int c) {
-    const double t = (x - origin_[c]) * inv_cell_;
-    if (!(t > 0)) return 0;
-    if (t >= dim_[c] - 1.0) return dim_[c] - 1;
-    return static_cast<int>(t);
-  };
-  for (int c = 0; c < 3; ++c) {
-    c0[c] = cell(lo[c], c);
-    c1[c] = cell(hi[c], c);
-  }
+                         [&](long at, long i) {
+                           items_[at] = boxes[i];
+                           item_version_[at] = 0;
+                         },
+                         &start_, &slot_);
 }
 
 void FaceGrid::rename_faces(const std::vector<int>& face_map, int n_faces, int threads) {
   // a version that no face reaches: a face's version counts its adds since the last build
   constexpr std::uint32_t kNeverCurrent = std::numeric_limits<std::uint32_t>::max();
   FEAPREP_ASSERT(n_faces > 0);
-  auto rename = [&](BoxedFace& b) {
+  auto rename = [&](BoxedFace& b, std::uint32_t& version) {
     const int to = face_map[b.face];
     b.face = to >= 0 ? to : 0;
-    if (to < 0) b.version = kNeverCurrent;
+    if (to < 0) version = kNeverCurrent;
   };
   const long n_items = start_.empty() ? 0 : start_.back();
-  parallel_for(n_items, threads, 65536, [&](long i) { rename(items_[i]); });
+  parallel_for(n_items, threads, 65536, [&](long i) { rename(items_[i], item_version_[i]); });
   for (auto& pool : pools_)
-    parallel_for(static_cast<long>(pool.size()), threads, 65536, [&](long i) { rename(pool.at(static_cast<int>(i)).first); });
+    parallel_for(static_cast<long>(pool.size()), threads, 65536, [&](long i) {
+      NodePool::Node& nd = pool.at(static_cast<int>(i));
+      rename(nd.box, nd.version);
+    });
   std::vector<std::uint32_t> version(n_faces, 0u);
   const long n_old = static_cast<long>(std::min(face_map.size(), version_.size()));
   parallel_for(n_old, threads, 65536, [&](long f) {
@@ -409,21 +439,26 @@ double FaceGrid::cell_boundary(int axis, double x) const {
   return origin_[axis] + std::round((x - origin_[axis]) * inv_cell_) * cell_;
 }
 
-void FaceGrid::add(const Mesh& m, Mesh::FaceHandle f, int pool) { add(boxed(m, f), pool); }
+void FaceGrid::add(const Mesh& m, Mesh::FaceHandle f, int pool) {
+  auto he = m.halfedge_handle(f);
+  const Vec3& a = m.point(m.to_vertex_handle(he));
+  he = m.next_halfedge_handle(he);
+  const Vec3& b = m.point(m.to_vertex_handle(he));
+  he = m.next_halfedge_handle(he);
+  add(boxed(f.idx(), a, b, m.point(m.to_vertex_handle(he))), pool);
+}
 
 void FaceGrid::add(Mesh::FaceHandle f, const Vec3& a, const Vec3& b, const Vec3& c, int pool) {
   add(boxed(f.idx(), a, b, c), pool);
 }
 
 void FaceGrid::add(BoxedFace b, int pool) {
-  b.version = next_version(b.face);  // older copies of the face are stale from now on
-  int c0[3], c1[3];
-  cell_range(Vec3(b.lo[0], b.lo[1], b.lo[2]), Vec3(b.hi[0], b.hi[1], b.hi[2]), c0, c1);
-  for (int z = c0[2]; z <= c1[2]; ++z)
-    for (int y = c0[1]; y <= c1[1]; ++y)
-      for (int x = c0[0]; x <= c1[0]; ++x) {
+  const std::uint32_t version = next_version(b.face);  // older copies of the face are stale from now on
+  for (int z = b.lo[2] >> shift_; z <= b.hi[2] >> shift_; ++z)
+    for (int y = b.lo[1] >> shift_; y <= b.hi[1] >> shift_; ++y)
+      for (int x = b.lo[0] >> shift_; x <= b.hi[0] >> shift_; ++x) {
         const long c = cell_index(x, y, z);
-        head_[c] = (pool << kPoolShift) | pools_[pool].push({b, head_[c]});
+        head_[c] = (pool << kPoolShift) | pools_[pool].push({b, version, head_[c]});
       }
 }
 
@@ -462,14 +497,16 @@ bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, const std::vector<
     lo.minimize(box[t][0]);
     hi.maximize(box[t][1]);
   }
+  QBox qbox[FEAPREP_MAX_VALENCE];  // the new faces' boxes in the grid's quanta
+  for (size_t t = 0; t < nt; ++t) qbox[t] = grid.quantize(box[t][0], box[t][1]);
   bool hit = false;
   grid.for_each_near(lo, hi, [&](const BoxedFace& bf) {
     // the grid's copy of the box against each new face's box, before touching the mesh
     bool any = false;
     for (size_t t = 0; t < nt && !any; ++t) {
-      const auto& b = box[t];
-      any = !(b[0][0] > bf.hi[0] || b[0][1] > bf.hi[1] || b[0][2] > bf.hi[2] || b[1][0] < bf.lo[0] ||
-              b[1][1] < bf.lo[1] || b[1][2] < bf.lo[2]);
+      const QBox& b = qbox[t];
+      any = !(b.lo[0] > bf.hi[0] || b.lo[1] > bf.hi[1] || b.lo[2] > bf.hi[2] || b.hi[0] < bf.lo[0] ||
+              b.hi[1] < bf.lo[1] || b.hi[2] < bf.lo[2]);
     }
     if (!any) return false;
     const int fi = bf.face;

@@ -16,6 +16,9 @@
 #include <limits>
 #include <memory>
 #include <vector>
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 #include "common/error.h"
 
@@ -54,21 +57,34 @@ struct TriRef {
 // other within a tiny angle (shared edge or corner).
 bool triangles_conflict(const TriRef& a, const TriRef& b, double eps);
 
-// A face's bounding box in float, rounded outward, stored with the face index in the grid so
-// that a query scans memory in order and touches the mesh only for faces whose box overlaps.
-// version: the face's version when this copy was stored (FaceGrid::version_): an older copy
-// is stale (the face has changed or gone since) and is skipped without reading the mesh.
+// A box in the grid's integer units: the quanta (1/2^shift of a cell, counted from the grid's
+// origin along each axis) that hold its ends (FaceGrid::quantize). Comparisons of such boxes
+// are exact, and a quantum's cell is the quantum shifted right.
+struct QBox {
+  int lo[3], hi[3];
+};
+
+// A face's box in quanta, stored with the face index in the grid so that a query scans memory
+// in order and touches the mesh only for faces whose box overlaps: 16 bytes, half of what a box
+// in float took. Each copy's version (the face's version when it was stored, FaceGrid::version_)
+// sits beside it in an array of its own and is read only for a copy whose box overlaps: an
+// older copy is stale (the face has changed or gone since) and is skipped without reading the
+// mesh.
 struct BoxedFace {
   int face;
-  std::uint32_t version;
-  float lo[3], hi[3];
+  std::int16_t lo[3], hi[3];
 };
+static_assert(sizeof(BoxedFace) == 16, "for_each_near reads a copy as one 16-byte vector");
 
 // Overflow nodes of the grid, in blocks that never move: one caller may append while others
 // read nodes appended before (the block table is reserved once and never reallocated).
 class NodePool {
  public:
-  using Node = std::pair<BoxedFace, int>;  // {face, next node ref}
+  struct Node {
+    BoxedFace box;
+    std::uint32_t version;
+    int next;  // node ref, -1 = none
+  };
   static constexpr int kBlockBits = 14;
   static constexpr int kMaxBlocks = 1 << (29 - kBlockBits);  // node refs have 29 bits
   NodePool() { blocks_.reserve(kMaxBlocks); }
@@ -99,6 +115,10 @@ class FaceGrid {
   // Indexes every live face of m in cells of about the mean face extent (enlarged so that the
   // grid has at most about max_cells cells).
   void build(const Mesh& m, long max_cells, int threads);
+  // [lo, hi] in the grid's quanta (clamped to the grid: a box beyond an end keeps touching that
+  // end, so overlaps are never lost).
+  QBox quantize(const Vec3& lo, const Vec3& hi) const;
+  double quantum() const { return cell_ / (1 << shift_); }
   // Makes f findable at its current position (after a collapse changed it, or a new face).
   // Callers adding side by side use different pools and cells (see cell_boundary).
   void add(const Mesh& m, Mesh::FaceHandle f, int pool = 0);
@@ -116,23 +136,17 @@ class FaceGrid {
   // The cell boundary nearest to coordinate x along axis (callers that add side by side split
   // the surface there, so that no cell is written by two of them).
   double cell_boundary(int axis, double x) const;
-  // Calls fn(const BoxedFace&) for each indexed face whose current box overlaps [lo, hi], once
-  // (more often only for a box whose lower corner lies on a cell boundary to within rounding:
-  // twice per such axis), until fn returns true. Stale copies are skipped by their version, so
-  // fn reads only faces that lie where their box says: faces that the other side of a split
-  // pass is changing lie on that side and are never read (no data race). Reads only, so any
-  // number of callers may query side by side.
+  // Calls fn(const BoxedFace&) for each indexed face whose current box overlaps [lo, hi] (both
+  // in quanta: a face up to a quantum away may be reported too), once, until fn returns true.
+  // Stale copies are skipped by their version, so fn reads only faces that lie where their box
+  // says: faces that the other side of a split pass is changing lie on that side and are never
+  // read (no data race). Reads only, so any number of callers may query side by side.
   template <class Fn>
   void for_each_near(const Vec3& lo, const Vec3& hi, Fn&& fn) const;
 
  private:
-  void cell_range(const Vec3& lo, const Vec3& hi, int* c0, int* c1) const;
-  // Lower bound, in float, of the coordinates along `axis` that fall in cells >= c (a little
-  // low: see for_each_near).
-  float cell_floor(int axis, int c) const;
   long cell_index(int x, int y, int z) const { return (static_cast<long>(z) * dim_[1] + y) * dim_[0] + x; }
-  static BoxedFace boxed(const Mesh& m, Mesh::FaceHandle f);
-  static BoxedFace boxed(int face, const Vec3& a, const Vec3& b, const Vec3& c);
+  BoxedFace boxed(int face, const Vec3& a, const Vec3& b, const Vec3& c) const;
   void add(BoxedFace b, int pool);
   // A face's version is read by queries on one side of a split pass while the other side may
   // bump it (for a stale copy that reaches across): relaxed atomic access on both sides. A
@@ -155,12 +169,18 @@ class FaceGrid {
   Vec3 origin_;
   double cell_ = 1, inv_cell_ = 1;
   int dim_[3] = {1, 1, 1};
+  // quanta per cell: 2^shift_, as many as int16 holds for the longest axis (at most 2^10)
+  int shift_ = 0;
+  double inv_quantum_ = 1;
+  int qmax_[3] = {0, 0, 0};  // the last quantum along each axis: dim << shift - 1
   long faces_at_build_ = 0;
   std::vector<int> start_;                 // static CSR: faces per cell at build time
   std::unique_ptr<BoxedFace[]> items_;    // the static faces, cell after cell
+  std::unique_ptr<std::uint32_t[]> item_version_;  // each static copy's version (beside items_)
   long items_capacity_ = 0;
   std::vector<int> live_, live_start_;     // build's scratch: the live faces
-  std::vector<BoxedFace> boxes_;           // build's scratch: their boxes
+  std::vector<std::array<float, 6>> fboxes_;  // build's scratch: their boxes in float (outward)
+  std::vector<BoxedFace> boxes_;           // build's scratch: the same in quanta
   std::vector<float> extent_;              // build's scratch: their boxes' longest sides
   std::vector<std::vector<int>> slot_;     // build's scratch: counts, then next slots, per part
   std::vector<int> head_;                  // overflow: first node per cell, -1 = none
@@ -168,49 +188,79 @@ class FaceGrid {
   NodePool pools_[kPools];                 // overflow nodes, by the pool their adder used
 };
 
-inline float FaceGrid::cell_floor(int axis, int c) const {
-  // cell_range puts x in a cell >= c when floor((x - origin) / cell) >= c; that can hold a few
-  // double roundings below origin + c * cell, far less than the slack here
-  const double t = origin_[axis] + c * cell_;
-  return float_round_down(t - 1e-9 * (std::fabs(origin_[axis]) + std::fabs(t)));
+inline QBox FaceGrid::quantize(const Vec3& lo, const Vec3& hi) const {
+  // Each end goes to the quantum that holds it: floor((x - origin) / quantum). Subtracting and
+  // multiplying by a positive constant are monotone in floating point, so x <= y gives
+  // q(x) <= q(y): boxes that overlap or touch still do in quanta. Clamped to the grid, and the
+  // floor taken by truncation, decided before the conversion (a box far outside the grid must
+  // not overflow an int; NaN goes to 0).
+  auto q_of = [&](double x, int k) {
+    const double t = (x - origin_[k]) * inv_quantum_;
+    return !(t > 0) ? 0 : (t >= qmax_[k] ? qmax_[k] : static_cast<int>(t));
+  };
+  QBox q;
+  for (int k = 0; k < 3; ++k) {
+    q.lo[k] = q_of(lo[k], k);
+    q.hi[k] = q_of(hi[k], k);
+  }
+  return q;
 }
 
 // A face's copies sit in every cell its box overlaps, so a query that covers several of those
 // cells meets several copies. Each face is reported from one cell only: the first cell of the
-// query that holds it, the one at max(face cell, query cell) per axis (cells are monotone in
-// the coordinate). Along an axis where the visited cell is past the query's first, that means
-// the face's box starts in this cell: box.lo >= the cell's lower bound. That bound is taken a
-// little low (cell_floor), so that rounding can only report a face twice (per axis), never not
-// at all.
+// query that holds it, the one at max(face cell, query cell) per axis. Along an axis where the
+// visited cell is past the query's first, that means the face's box starts in this cell: its
+// lower end, in quanta, at least the cell's first quantum. Boxes and cells are integers, so
+// this is exact: each face once.
 // The tests are plain comparisons and-ed together, not branches: most copies fail one of them,
 // and which one is unpredictable.
 template <class Fn>
 void FaceGrid::for_each_near(const Vec3& lo, const Vec3& hi, Fn&& fn) const {
+  const QBox q = quantize(lo, hi);
   int c0[3], c1[3];
-  cell_range(lo, hi, c0, c1);
-  float qlo[3], qhi[3];
-  for (int k = 0; k < 3; ++k) {  // the query box in float, rounded outward
-    qlo[k] = float_round_down(lo[k]);
-    qhi[k] = float_round_up(hi[k]);
+  for (int k = 0; k < 3; ++k) {
+    c0[k] = q.lo[k] >> shift_;
+    c1[k] = q.hi[k] >> shift_;
   }
-  float from[3];  // per axis: a copy is reported here when its box.lo >= from
-  auto report = [&](const BoxedFace& b) {
-    const bool take = (b.lo[0] <= qhi[0]) & (b.lo[1] <= qhi[1]) & (b.lo[2] <= qhi[2]) & (b.hi[0] >= qlo[0]) &
-                      (b.hi[1] >= qlo[1]) & (b.hi[2] >= qlo[2]) & (b.lo[0] >= from[0]) & (b.lo[1] >= from[1]) &
-                      (b.lo[2] >= from[2]);
-    return take && b.version == version(b.face) && fn(b);
+  int from[3];  // per axis: a copy is reported here when its box.lo >= from
+#ifdef __SSE2__
+  // A copy is 8 int16 lanes: the face index (0, 1), lo (2-4), hi (5-7). It is refused when
+  // lo > q.hi, or from > lo, or q.lo > hi, in any lane from 2 on: two compares of all lanes.
+  const __m128i upper = _mm_setr_epi16(0, 0, static_cast<short>(q.hi[0]), static_cast<short>(q.hi[1]),
+                                       static_cast<short>(q.hi[2]), 32767, 32767, 32767);
+  __m128i lower = upper;
+  auto take = [&](const BoxedFace& b) {
+    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(&b));
+    const __m128i out = _mm_or_si128(_mm_cmpgt_epi16(v, upper), _mm_cmpgt_epi16(lower, v));
+    return (_mm_movemask_epi8(out) & 0xfff0) == 0;
   };
+  auto set_lower = [&] {
+    lower = _mm_setr_epi16(0, 0, static_cast<short>(from[0]), static_cast<short>(from[1]), static_cast<short>(from[2]),
+                           static_cast<short>(q.lo[0]), static_cast<short>(q.lo[1]), static_cast<short>(q.lo[2]));
+  };
+#else
+  auto take = [&](const BoxedFace& b) {
+    return (b.lo[0] <= q.hi[0]) & (b.lo[1] <= q.hi[1]) & (b.lo[2] <= q.hi[2]) & (b.hi[0] >= q.lo[0]) &
+           (b.hi[1] >= q.lo[1]) & (b.hi[2] >= q.lo[2]) & (b.lo[0] >= from[0]) & (b.lo[1] >= from[1]) &
+           (b.lo[2] >= from[2]);
+  };
+  auto set_lower = [] {};
+#endif
   for (int z = c0[2]; z <= c1[2]; ++z) {
-    from[2] = z == c0[2] ? -INFINITY : cell_floor(2, z);
+    from[2] = z == c0[2] ? 0 : z << shift_;
     for (int y = c0[1]; y <= c1[1]; ++y) {
-      from[1] = y == c0[1] ? -INFINITY : cell_floor(1, y);
+      from[1] = y == c0[1] ? 0 : y << shift_;
       for (int x = c0[0]; x <= c1[0]; ++x) {
-        from[0] = x == c0[0] ? -INFINITY : cell_floor(0, x);
+        from[0] = x == c0[0] ? 0 : x << shift_;
+        set_lower();
         const long c = cell_index(x, y, z);
         for (int i = start_[c]; i < start_[c + 1]; ++i)
-          if (report(items_[i])) return;
-        for (int n = head_[c]; n >= 0; n = node(n).second)
-          if (report(node(n).first)) return;
+          if (take(items_[i]) && item_version_[i] == version(items_[i].face) && fn(items_[i])) return;
+        for (int n = head_[c]; n >= 0;) {
+          const NodePool::Node& nd = node(n);
+          if (take(nd.box) && nd.version == version(nd.box.face) && fn(nd.box)) return;
+          n = nd.next;
+        }
       }
     }
   }

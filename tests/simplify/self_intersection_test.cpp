@@ -96,15 +96,17 @@ struct GridCase {
     gone.assign(box.size(), false);
     grid.build(m, 2 * static_cast<long>(m.n_faces()) + 4096, 1);
   }
-  // Queries [lo, hi]: every face whose box overlaps it is reported, no face twice but at a
-  // cell boundary (counted in *twice), none that is gone or lies elsewhere.
+  // Queries [lo, hi]: every face whose box overlaps it is reported, no face twice (counted in
+  // *twice), none that is gone or lies elsewhere.
   void check(const Vec3& lo, const Vec3& hi, long* twice) {
     std::map<int, int> seen;
     grid.for_each_near(lo, hi, [&](const BoxedFace& b) {
       ++seen[b.face];
       return false;
     });
-    const double tol = 1e-6 * (hi - lo).norm() + 1e-6;  // the grid's float boxes, rounded outward
+    // the grid's boxes are in its quanta, rounded outward: a face up to a quantum (or two, the
+    // query's own rounding too) beyond the query may be reported
+    const double tol = 2.0 * grid.quantum() + 1e-9;
     const Vec3 slack(tol, tol, tol);
     for (size_t f = 0; f < box.size(); ++f) {
       const auto it = seen.find(static_cast<int>(f));
@@ -119,7 +121,7 @@ struct GridCase {
       if (n > 0) {
         EXPECT_TRUE(overlaps(box[f], lo - slack, hi + slack)) << "face " << f << " is not near the query";
       }
-      EXPECT_LE(n, 8) << "face " << f;  // twice per axis, at most, on cell boundaries
+      EXPECT_LE(n, 1) << "face " << f;  // integer boxes and cells: each face once
       if (n > 1) ++*twice;
     }
   }
@@ -140,7 +142,7 @@ TEST(FaceGrid, ReportsEveryOverlappingFace) {
     g.grid.for_each_near(c - half, c + half, [&](const BoxedFace&) { return ++reported, false; });
   }
   EXPECT_GT(reported, 10000);  // the queries did find faces
-  EXPECT_LE(twice, reported / 1000);
+  EXPECT_EQ(twice, 0);
 }
 
 // Faces and queries whose corners lie exactly on cell boundaries, where the choice of the one
@@ -172,6 +174,7 @@ TEST(FaceGrid, BoxesOnCellBoundaries) {
     }
     g.check(lo, hi, &twice);
   }
+  EXPECT_EQ(twice, 0);
 }
 
 // Moved faces are found where they now are and not where they were; retired ones not at all.
@@ -198,7 +201,43 @@ TEST(FaceGrid, FollowsChangedAndRetiredFaces) {
     const Vec3 half(0.1, 0.15, 0.2);
     g.check(c - half, c + half, &twice);
   }
-  EXPECT_LE(twice, 5);
+  EXPECT_EQ(twice, 0);
+}
+
+// Boxes in quanta are rounded outward: boxes that touch or overlap still overlap in quanta,
+// inside the grid, beyond its ends, and on the cell boundaries where rounding decides.
+TEST(FaceGrid, QuantizedBoxesKeepEveryOverlap) {
+  GridCase g;
+  const Mesh& m = g.s.mesh;
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> vertex(0, static_cast<int>(m.n_vertices()) - 1);
+  std::uniform_real_distribution<double> size(0.0, 0.3), unit(-1.0, 1.0);
+  auto overlap = [](const QBox& a, const QBox& b) {
+    for (int k = 0; k < 3; ++k)
+      if (a.lo[k] > b.hi[k] || b.lo[k] > a.hi[k]) return false;
+    return true;
+  };
+  int checked = 0;
+  for (int i = 0; i < 20000; ++i) {
+    Vec3 p = m.point(Mesh::VertexHandle(vertex(rng)));
+    if (i % 3 == 1)
+      for (int k = 0; k < 3; ++k) p[k] = g.grid.cell_boundary(k, p[k]);  // on a boundary
+    if (i % 7 == 2) p *= 3.0;                                               // beyond the grid
+    const Vec3 lo = p, hi = p + Vec3(size(rng), size(rng), size(rng));
+    // a second box touching the first at one of its corners, or crossing it
+    Vec3 lo2, hi2;
+    if (i % 2 == 0) {
+      hi2 = lo;
+      lo2 = lo - Vec3(size(rng), size(rng), size(rng));
+    } else {
+      lo2 = hi - Vec3(size(rng), size(rng), size(rng)) * std::fabs(unit(rng));
+      hi2 = hi + Vec3(size(rng), size(rng), size(rng));
+      for (int k = 0; k < 3; ++k) lo2[k] = std::min(lo2[k], hi[k]);
+    }
+    ASSERT_TRUE(overlap(g.grid.quantize(lo, hi), g.grid.quantize(lo2, hi2))) << "box " << i;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 20000);
 }
 
 // The walk stops as soon as the callback says so.
