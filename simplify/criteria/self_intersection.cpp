@@ -263,14 +263,19 @@ std::array<Vec3, 2> box_of(const Vec3& a, const Vec3& b, const Vec3& c) {
   return x;
 }
 
-// A live face's box in float, rounded outward: lo[3], hi[3].
-std::array<float, 6> float_box(const Mesh& m, Mesh::FaceHandle f) {
+// A live face's box, from its three corners.
+std::array<Vec3, 2> face_box(const Mesh& m, Mesh::FaceHandle f) {
   auto he = m.halfedge_handle(f);
   const Vec3& a = m.point(m.to_vertex_handle(he));
   he = m.next_halfedge_handle(he);
   const Vec3& b = m.point(m.to_vertex_handle(he));
   he = m.next_halfedge_handle(he);
-  const std::array<Vec3, 2> x = box_of(a, b, m.point(m.to_vertex_handle(he)));
+  return box_of(a, b, m.point(m.to_vertex_handle(he)));
+}
+
+// A live face's box in float, rounded outward: lo[3], hi[3].
+std::array<float, 6> float_box(const Mesh& m, Mesh::FaceHandle f) {
+  const std::array<Vec3, 2> x = face_box(m, f);
   std::array<float, 6> out;
   for (int k = 0; k < 3; ++k) {
     out[k] = float_round_down(x[0][k]);
@@ -440,12 +445,8 @@ double FaceGrid::cell_boundary(int axis, double x) const {
 }
 
 void FaceGrid::add(const Mesh& m, Mesh::FaceHandle f, int pool) {
-  auto he = m.halfedge_handle(f);
-  const Vec3& a = m.point(m.to_vertex_handle(he));
-  he = m.next_halfedge_handle(he);
-  const Vec3& b = m.point(m.to_vertex_handle(he));
-  he = m.next_halfedge_handle(he);
-  add(boxed(f.idx(), a, b, m.point(m.to_vertex_handle(he))), pool);
+  const std::array<Vec3, 2> x = face_box(m, f);
+  add(boxed_from(f.idx(), quantize(x[0], x[1])), pool);
 }
 
 void FaceGrid::add(Mesh::FaceHandle f, const Vec3& a, const Vec3& b, const Vec3& c, int pool) {
