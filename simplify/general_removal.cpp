@@ -141,7 +141,7 @@ GeneralOutcome try_general_removal(PassState* st, ApplyScope* scope, const Simpl
       fresh[t].v[c3] = uh[tr.tri[t][c3]].idx();
       fresh[t].p[c3] = m.point(uh[tr.tri[t][c3]]);
     }
-  if (new_faces_intersect(m, st->query_grid(), fresh, old_face, n, st->eps))
+  if (new_faces_intersect(m, st->query_grid(), fresh, c.v, st->eps))
     return GeneralOutcome::Refused;
 
   // apply: delete v with its faces, fill the hole

@@ -151,7 +151,7 @@ void apply_candidates(PassState* st, const SimplifyOptions& options, const PassC
       }
       if (!refusal && !is_flat) {
         collapse_triangles(m, c, h, j, &fresh);
-        if (new_faces_intersect(m, st->query_grid(), fresh, replaced, nf, st->eps)) refusal = 3;
+        if (new_faces_intersect(m, st->query_grid(), fresh, c.v, st->eps)) refusal = 3;
       }
       if (refusal) {
         if (!first_refusal) first_refusal = refusal;
@@ -201,7 +201,7 @@ void apply_candidates(PassState* st, const SimplifyOptions& options, const PassC
           continue;
         if (!is_flat) {
           collapse_triangles(m, c, h, j, &fresh);
-          if (new_faces_intersect(m, st->query_grid(), fresh, replaced, nf, st->eps)) continue;
+          if (new_faces_intersect(m, st->query_grid(), fresh, c.v, st->eps)) continue;
         }
         scope->delta += extra[x].dv;
         unstick_ring(st, c, h);

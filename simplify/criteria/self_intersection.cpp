@@ -475,7 +475,7 @@ bool ring_is_flat(const Vec3& v, const Vec3* ring, int n, double eps) {
 }
 
 bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, const std::vector<TriRef>& fresh,
-                         const Mesh::FaceHandle* replaced, int n_replaced, double eps) {
+                         Mesh::VertexHandle removed, double eps) {
   const size_t nt = std::min<size_t>(fresh.size(), FEAPREP_MAX_VALENCE);
   Plane plane[FEAPREP_MAX_VALENCE];
   for (size_t t = 0; t < nt; ++t) plane[t] = plane_of(fresh[t].p);
@@ -500,6 +500,7 @@ bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, const std::vector<
   }
   QBox qbox[FEAPREP_MAX_VALENCE];  // the new faces' boxes in the grid's quanta
   for (size_t t = 0; t < nt; ++t) qbox[t] = grid.quantize(box[t][0], box[t][1]);
+  const int rv = removed.idx();
   bool hit = false;
   grid.for_each_near(lo, hi, [&](const BoxedFace& bf) {
     // the grid's copy of the box against each new face's box, before touching the mesh
@@ -510,11 +511,8 @@ bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, const std::vector<
               b.hi[1] < bf.lo[1] || b.hi[2] < bf.lo[2]);
     }
     if (!any) return false;
-    const int fi = bf.face;
-    const Mesh::FaceHandle f(fi);
+    const Mesh::FaceHandle f(bf.face);
     if (m.status(f).deleted()) return false;
-    for (int r = 0; r < n_replaced; ++r)
-      if (replaced[r] == f) return false;
     TriRef other;
     auto he = m.halfedge_handle(f);
     for (int k = 0; k < 3; ++k, he = m.next_halfedge_handle(he)) {
@@ -522,6 +520,8 @@ bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, const std::vector<
       other.v[k] = v.idx();
       other.p[k] = m.point(v);
     }
+    // the faces around the removed vertex are the ones the new faces replace
+    if ((other.v[0] == rv) | (other.v[1] == rv) | (other.v[2] == rv)) return false;
     Vec3 flo = other.p[0], fhi = other.p[0];
     for (int c = 1; c < 3; ++c) {
       flo.minimize(other.p[c]);

@@ -273,9 +273,9 @@ void FaceGrid::for_each_near(const Vec3& lo, const Vec3& hi, Fn&& fn) const {
 // a CAD part, so this is most removals.
 bool ring_is_flat(const Vec3& v, const Vec3* ring, int n, double eps);
 
-// Do the new triangles (vertex ids into m) cut any live face of m other than those in
-// `replaced` (the faces they replace), or each other?
+// Do the new triangles (vertex ids into m) cut each other, or any live face of m other than
+// the faces around `removed` (the faces they replace)?
 bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, const std::vector<TriRef>& fresh,
-                         const Mesh::FaceHandle* replaced, int n_replaced, double eps);
+                         Mesh::VertexHandle removed, double eps);
 
 }  // namespace feaprep
