@@ -187,8 +187,12 @@ bool edge_axes_separate(const Vec3* a, const Vec3* b, double eps) {
   return false;
 }
 
-// triangles_conflict with the two planes given.
-bool conflict(const TriRef& a, const Plane& pa, const TriRef& b, const Plane& pb, double eps) {
+// triangles_conflict with the two planes given. Inlined into its callers: fandisk's queries
+// call it 205,000 times, and the calls alone were 3% of the simplification's instructions
+// (tests/bench/instructions.sh: 263.9 -> 255.8 million); most pairs end after two or four
+// plane sides.
+inline __attribute__((always_inline)) bool conflict(const TriRef& a, const Plane& pa, const TriRef& b, const Plane& pb,
+                                                    double eps) {
   int shared = 0, ia[3], ib[3];
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
