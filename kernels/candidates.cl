@@ -43,15 +43,17 @@ FP_FN int rank_candidate(int i, int n, int open, const real3* ring, __global con
                          __global int* n_edges, __global int* slot_out, __global real_in* dvol_out,
                          __global uchar* zones_ok, __global int* chosen) {
   real3 v = v_make(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
+  real3 nrm[FEAPREP_MAX_VALENCE];
+  fp_ring_normals(n, open, v, ring, nrm);
   real master[FEAPREP_MAX_VALENCE];
-  fp_master_values(n, open, v, ring, master);
+  fp_master_values_nrm(n, open, nrm, master);
   int slots[FEAPREP_EDGES_TRIED];
   int count = fp_pick_edges(n, master, cand_allowed[i], slots);
   real dvol[FEAPREP_EDGES_TRIED];
   int flip_ok[FEAPREP_EDGES_TRIED];
   for (int e = 0; e < count; ++e) {
-    dvol[e] = fp_edge_volume(n, open, v, ring, slots[e]);
-    flip_ok[e] = fp_edge_flip_ok(n, open, v, ring, slots[e], cos_max, min_area_ratio);
+    dvol[e] = fp_edge_volume_nrm(n, open, v, ring, nrm, slots[e]);
+    flip_ok[e] = fp_edge_flip_ok_nrm(n, open, ring, nrm, slots[e], cos_max, min_area_ratio);
   }
   int order[FEAPREP_EDGES_TRIED];
   int ranked = fp_rank_edges(count, dvol, flip_ok, order);

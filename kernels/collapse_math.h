@@ -74,24 +74,37 @@ FP_FN int fp_face_survives(int n, int open, int j, int k) {
   return k != j && k != before;
 }
 
+/* Normals of the ring faces: nrm[k] = n(f_k) = (u_k - v) x (u_{k+1} - v) for every slot
+ * k < fp_ring_faces. The master values, and the volume variation and flip test of each edge
+ * tried, all start from these: a candidate computes them once and hands them to the *_nrm
+ * functions below (for a valence-6 vertex that is 6 cross products instead of 44). The
+ * functions without _nrm compute them first, for callers with one edge to test. */
+FP_FN void fp_ring_normals(int n, int open, real3 v, const real3* ring, real3* nrm) {
+  int nf = fp_ring_faces(n, open);
+  for (int k = 0; k < nf; ++k) nrm[k] = fp_face_normal(v, ring[k], ring[k == n - 1 ? 0 : k + 1]);
+}
+
 /* Master value of ring edge (v, u_k) (paper 4.3): the cosine of the angle between the normals
  * of its two faces f_{k-1} and f_k, low for a sharp edge. Only its order matters, so we
  * return the monotone, sqrt-free form sign(d) d^2 / (|n_a|^2 |n_b|^2), d = n_a . n_b.
  * Boundary edges of an open ring have one face; they get 2 (never preferred as sharp). */
-FP_FN void fp_master_values(int n, int open, real3 v, const real3* ring, real* master) {
+FP_FN void fp_master_values_nrm(int n, int open, const real3* nrm, real* master) {
   for (int k = 0; k < n; ++k) {
     if (open && (k == 0 || k == n - 1)) {
       master[k] = 2;
       continue;
     }
-    int km = k == 0 ? n - 1 : k - 1;
-    int kp = k == n - 1 ? 0 : k + 1;
-    real3 na = fp_face_normal(v, ring[km], ring[k]);
-    real3 nb = fp_face_normal(v, ring[k], ring[kp]);
+    real3 na = nrm[k == 0 ? n - 1 : k - 1];
+    real3 nb = nrm[k];
     real d = v_dot(na, nb);
     real den = v_len2(na) * v_len2(nb);
     master[k] = den > 0 ? (d < 0 ? -d * d : d * d) / den : 2;
   }
+}
+FP_FN void fp_master_values(int n, int open, real3 v, const real3* ring, real* master) {
+  real3 nrm[FEAPREP_MAX_VALENCE];
+  fp_ring_normals(n, open, v, ring, nrm);
+  fp_master_values_nrm(n, open, nrm, master);
 }
 
 /* The up-to-FEAPREP_EDGES_TRIED allowed ring edges with the lowest master values, lowest
@@ -116,32 +129,36 @@ FP_FN int fp_pick_edges(int n, const real* master, unsigned int allowed, int* sl
 /* Signed volume change of collapsing v into u_j (paper 4.3, "local volume variation").
  * With V = 1/6 sum_f a . (b x c) over the closed surface and the reference point at v,
  * every old ring face contributes zero, so
- *   dV = 1/6 sum_{k surviving} (u_j - v) . ((u_k - v) x (u_{k+1} - v)).
+ *   dV = 1/6 sum_{k surviving} (u_j - v) . ((u_k - v) x (u_{k+1} - v)) = 1/6 sum (u_j - v) . n(f_k).
  * Positive: the simplified solid is larger. (docs/theory/simplification.md, eq. (2)) */
-FP_FN real fp_edge_volume(int n, int open, real3 v, const real3* ring, int j) {
+FP_FN real fp_edge_volume_nrm(int n, int open, real3 v, const real3* ring, const real3* nrm, int j) {
   real sum = 0;
   real3 a = v_sub(ring[j], v);
   int nf = fp_ring_faces(n, open);
   for (int k = 0; k < nf; ++k) {
     if (!fp_face_survives(n, open, j, k)) continue;
-    int kp = k == n - 1 ? 0 : k + 1;
-    sum += v_dot(a, v_cross(v_sub(ring[k], v), v_sub(ring[kp], v)));
+    sum += v_dot(a, nrm[k]);
   }
   return sum / 6;
 }
+FP_FN real fp_edge_volume(int n, int open, real3 v, const real3* ring, int j) {
+  real3 nrm[FEAPREP_MAX_VALENCE];
+  fp_ring_normals(n, open, v, ring, nrm);
+  return fp_edge_volume_nrm(n, open, v, ring, nrm, j);
+}
 
 /* Flip test (paper 4.3): for every surviving face, the angle between its old normal
- * n(v, u_k, u_{k+1}) and its new normal n(u_j, u_k, u_{k+1}) is at most the tolerance,
- * given as cos_max (cos 80 deg by default). Also rejects new faces whose area is below
- * min_area_ratio times the squared length of their longest edge (slivers TetGen rejects).
- * The comparison d >= cos_max |n_old| |n_new| is done squared, so no sqrt is needed. */
-FP_FN int fp_edge_flip_ok(int n, int open, real3 v, const real3* ring, int j, real cos_max,
-                          real min_area_ratio) {
+ * n(v, u_k, u_{k+1}) = nrm[k] and its new normal n(u_j, u_k, u_{k+1}) is at most the
+ * tolerance, given as cos_max (cos 80 deg by default). Also rejects new faces whose area is
+ * below min_area_ratio times the squared length of their longest edge (slivers TetGen
+ * rejects). The comparison d >= cos_max |n_old| |n_new| is done squared, so no sqrt is needed. */
+FP_FN int fp_edge_flip_ok_nrm(int n, int open, const real3* ring, const real3* nrm, int j, real cos_max,
+                              real min_area_ratio) {
   int nf = fp_ring_faces(n, open);
   for (int k = 0; k < nf; ++k) {
     if (!fp_face_survives(n, open, j, k)) continue;
     int kp = k == n - 1 ? 0 : k + 1;
-    real3 n_old = fp_face_normal(v, ring[k], ring[kp]);
+    real3 n_old = nrm[k];
     real3 n_new = fp_face_normal(ring[j], ring[k], ring[kp]);
     real l_new = v_len2(n_new);
     real e0 = v_len2(v_sub(ring[k], ring[j]));
@@ -159,6 +176,11 @@ FP_FN int fp_edge_flip_ok(int n, int open, real3 v, const real3* ring, int j, re
     }
   }
   return 1;
+}
+FP_FN int fp_edge_flip_ok(int n, int open, real3 v, const real3* ring, int j, real cos_max, real min_area_ratio) {
+  real3 nrm[FEAPREP_MAX_VALENCE];
+  fp_ring_normals(n, open, v, ring, nrm);
+  return fp_edge_flip_ok_nrm(n, open, ring, nrm, j, cos_max, min_area_ratio);
 }
 
 /* A triangle (a, b, c) with what every distance and ball test against it reuses: its edge

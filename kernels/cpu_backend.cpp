@@ -42,8 +42,10 @@ CandidateResult evaluate_candidate(int n, bool open_ring, std::uint32_t allowed,
   const int open = open_ring ? 1 : 0;
   real3 v = v_make(vp[0], vp[1], vp[2]);
 
-  // 1. master values and the sharpest allowed edges (paper 5.4)
-  fp_master_values(n, open, v, ring, master);
+  // 1. master values and the sharpest allowed edges (paper 5.4), from the ring's face normals
+  real3 nrm[FEAPREP_MAX_VALENCE];
+  fp_ring_normals(n, open, v, ring, nrm);
+  fp_master_values_nrm(n, open, nrm, master);
   int slots[FEAPREP_EDGES_TRIED];
   int count = fp_pick_edges(n, master, allowed, slots);
 
@@ -51,9 +53,8 @@ CandidateResult evaluate_candidate(int n, bool open_ring, std::uint32_t allowed,
   real dvol[FEAPREP_EDGES_TRIED];
   int flip_ok[FEAPREP_EDGES_TRIED];
   for (int e = 0; e < count; ++e) {
-    dvol[e] = fp_edge_volume(n, open, v, ring, slots[e]);
-    flip_ok[e] = fp_edge_flip_ok(n, open, v, ring, slots[e], options.cos_max_flip,
-                                 options.min_area_ratio);
+    dvol[e] = fp_edge_volume_nrm(n, open, v, ring, nrm, slots[e]);
+    flip_ok[e] = fp_edge_flip_ok_nrm(n, open, ring, nrm, slots[e], options.cos_max_flip, options.min_area_ratio);
   }
   int order[FEAPREP_EDGES_TRIED];
   int ranked = fp_rank_edges(count, dvol, flip_ok, order);
