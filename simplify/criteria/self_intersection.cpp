@@ -81,7 +81,7 @@ struct Plane {
   Vec3 n;
   double n2;
 };
-Plane plane_of(const Vec3* t) {
+inline __attribute__((always_inline)) Plane plane_of(const Vec3* t) {
   Plane pl;
   pl.n = (t[1] - t[0]) % (t[2] - t[0]);
   pl.n2 = pl.n | pl.n;
@@ -98,7 +98,8 @@ inline __attribute__((always_inline)) int plane_side(const Vec3& t0, const Plane
   const double margin2 = std::max(eps * eps, 1e-14 * (d | d));
   return dot * dot > margin2 * pl.n2 ? (dot > 0 ? 1 : -1) : 0;
 }
-void plane_sides(const Vec3& t0, const Plane& pl, const Vec3* q, int n, double eps, int* side) {
+inline __attribute__((always_inline)) void plane_sides(const Vec3& t0, const Plane& pl, const Vec3* q, int n, double eps,
+                                                        int* side) {
   for (int i = 0; i < n; ++i) side[i] = plane_side(t0, pl, q[i], eps);
 }
 bool all_same_nonzero(const int* side, int n) {
