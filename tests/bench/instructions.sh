@@ -20,7 +20,7 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
 build="${BUILD_DIR:-$root/build}"
-part="$(realpath "${1:-$root/tests/data/parts/fandisk.obj}")"
+part="$(realpath -m "${1:-$root/tests/data/parts/fandisk.obj}")"
 zone="${ZONE:-1.3%}"
 tol="${VOLUME_TOL:-100%}"
 
