@@ -86,16 +86,18 @@ CandidateResult confirm_in_double(int n, bool open_ring, std::uint32_t allowed, 
   load_ring(n, ring_in, ring);
   const int open = open_ring ? 1 : 0;
   const real3 v = v_make(vp[0], vp[1], vp[2]);
+  real3 nrm[FEAPREP_MAX_VALENCE];
+  fp_ring_normals(n, open, v, ring, nrm);
   // the ranked edges, in the device's order, that pass the flip test in double
   CandidateResult r;
   bool chosen_holds = false;
   for (int m = 0; m < device.n_edges && m < FEAPREP_EDGES_TRIED; ++m) {
     const int j = device.slot[m];
     if (j < 0 || j >= n || !((allowed >> j) & 1u)) continue;
-    if (!fp_edge_flip_ok(n, open, v, ring, j, options.cos_max_flip, options.min_area_ratio)) continue;
+    if (!fp_edge_flip_ok_nrm(n, open, ring, nrm, j, options.cos_max_flip, options.min_area_ratio)) continue;
     const int e = r.n_edges++;
     r.slot[e] = j;
-    r.dvol[e] = fp_edge_volume(n, open, v, ring, j);
+    r.dvol[e] = fp_edge_volume_nrm(n, open, v, ring, nrm, j);
     r.zones_ok[e] = device.zones_ok[m];
     if (m == device.chosen) {
       r.chosen = e;
@@ -128,8 +130,10 @@ bool edge_flip_ok(int n, bool open_ring, const double* vp, const double* ring_in
   load_ring(n, ring_in, ring);
   const real3 v = v_make(vp[0], vp[1], vp[2]);
   const int open = open_ring ? 1 : 0;
-  if (!fp_edge_flip_ok(n, open, v, ring, dest_slot, options.cos_max_flip, options.min_area_ratio)) return false;
-  *dvol = fp_edge_volume(n, open, v, ring, dest_slot);
+  real3 nrm[FEAPREP_MAX_VALENCE];
+  fp_ring_normals(n, open, v, ring, nrm);
+  if (!fp_edge_flip_ok_nrm(n, open, ring, nrm, dest_slot, options.cos_max_flip, options.min_area_ratio)) return false;
+  *dvol = fp_edge_volume_nrm(n, open, v, ring, nrm, dest_slot);
   return true;
 }
 
