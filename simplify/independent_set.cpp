@@ -8,6 +8,7 @@
 // The split depends on the vertices only, never on the thread count, so neither does the set.
 #include <algorithm>
 
+#include "common/cache_line.h"
 #include "common/parallel_for.h"
 #include "simplify/curvature.h"
 #include "simplify/pass.h"
@@ -81,18 +82,23 @@ std::vector<int> greedy_independent_set(const Mesh& m, const std::vector<double>
   // two halves of the eligible vertices (ascending index), split at the median index
   const size_t h = order.size() / 2;
   const int split = order[h];
-  std::vector<int> taken[2], border[2], touched[2];
+  // each half's lists on cache lines of their own: a half pushes to them at every vertex, and
+  // the two halves' vector ends in one line made each wait for the other (common/cache_line.h)
+  struct alignas(kCacheLine) Lists {
+    std::vector<int> taken, border, touched;
+  } half[2];
   parallel_for(2, threads, 1, [&](long k) {
     const size_t b = k == 0 ? 0 : h, e = k == 0 ? h : order.size();
     sort_flattest_first(curvature, order.begin() + b, order.begin() + e);
-    greedy(m, order, b, e, k == 0 ? 0 : split, k == 0 ? split : n_all, &mark, &taken[k], &border[k], &touched[k]);
+    Lists& l = half[k];
+    greedy(m, order, b, e, k == 0 ? 0 : split, k == 0 ? split : n_all, &mark, &l.taken, &l.border, &l.touched);
   });
   // Where two taken vertices meet across the split, the one the serial visit would have
   // reached first (flatter, then lower index) stays: the border vertices are settled in that
   // order, each dropped when a neighbour across the split that comes earlier stays taken.
   auto earlier = [&](int a, int b) { return flatter(curvature, a, b); };
-  std::vector<int> settle(border[0]);
-  settle.insert(settle.end(), border[1].begin(), border[1].end());
+  std::vector<int> settle(half[0].border);
+  settle.insert(settle.end(), half[1].border.begin(), half[1].border.end());
   std::sort(settle.begin(), settle.end(), earlier);
   for (int i : settle)
     for (auto u : m.vv_range(Mesh::VertexHandle(i)))
@@ -102,13 +108,13 @@ std::vector<int> greedy_independent_set(const Mesh& m, const std::vector<double>
       }
   std::vector<int> kept[2];
   for (int k = 0; k < 2; ++k)
-    for (int i : taken[k])
+    for (int i : half[k].taken)
       if (mark[i] == kTaken) kept[k].push_back(i);
   // both halves are flattest first: merge them into that order
   chosen.resize(kept[0].size() + kept[1].size());
   std::merge(kept[0].begin(), kept[0].end(), kept[1].begin(), kept[1].end(), chosen.begin(), earlier);
-  for (const auto& t : touched)
-    for (int i : t) mark[i] = 0;
+  for (const Lists& l : half)
+    for (int i : l.touched) mark[i] = 0;
   return chosen;
 }
 

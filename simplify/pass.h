@@ -7,6 +7,7 @@
 
 #include <vector>
 
+#include "common/cache_line.h"
 #include "kernels/backend.h"
 #include "simplify/criteria/self_intersection.h"
 #include "simplify/criteria/volume_budget.h"
@@ -87,10 +88,12 @@ struct PassState {
 // surface that are applied side by side (pass.cpp, step 4). A scope admits a removal only
 // within its own share of the volume budget and of each region's faces, and keeps its own
 // counts and grid pool; run_pass merges them when the stretch is done.
-struct ApplyScope {
+// Two scopes are written side by side, at every collapse: each on cache lines of its own
+// (common/cache_line.h), its region counts too.
+struct alignas(kCacheLine) ApplyScope {
   double lo = 0, hi = 0, delta = 0;  // volume change of this scope: lo <= delta <= hi
-  std::vector<long> quota;           // per region: faces this scope may still delete
-  std::vector<long> deleted;         // per region: faces it deleted
+  std::vector<long, CacheLineAllocator<long>> quota;    // per region: faces this scope may still delete
+  std::vector<long, CacheLineAllocator<long>> deleted;  // per region: faces it deleted
   long faces_removed = 0, vertices_removed = 0;
   int pool = 0;                      // grid pool of this scope
   PassResult res;

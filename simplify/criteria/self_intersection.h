@@ -20,6 +20,7 @@
 #include <emmintrin.h>
 #endif
 
+#include "common/cache_line.h"
 #include "common/error.h"
 
 #include "simplify/mesh.h"
@@ -77,8 +78,10 @@ struct BoxedFace {
 static_assert(sizeof(BoxedFace) == 16, "for_each_near reads a copy as one 16-byte vector");
 
 // Overflow nodes of the grid, in blocks that never move: one caller may append while others
-// read nodes appended before (the block table is reserved once and never reallocated).
-class NodePool {
+// read nodes appended before (the block table is reserved once and never reallocated). Each
+// pool on cache lines of its own: the two halves of a split pass push to theirs side by side
+// (common/cache_line.h).
+class alignas(kCacheLine) NodePool {
  public:
   struct Node {
     BoxedFace box;
