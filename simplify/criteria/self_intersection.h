@@ -148,7 +148,7 @@ class FaceGrid {
   void for_each_near(const Vec3& lo, const Vec3& hi, Fn&& fn) const;
 
  private:
-  long cell_index(int x, int y, int z) const { return (static_cast<long>(z) * dim_[1] + y) * dim_[0] + x; }
+  long cell_index(int x, int y, int z) const { return x * stride_[0] + y * stride_[1] + z * stride_[2]; }
   BoxedFace boxed(int face, const Vec3& a, const Vec3& b, const Vec3& c) const;
   void add(BoxedFace b, int pool);
   // A face's version is read by queries on one side of a split pass while the other side may
@@ -172,6 +172,9 @@ class FaceGrid {
   Vec3 origin_;
   double cell_ = 1, inv_cell_ = 1;
   int dim_[3] = {1, 1, 1};
+  // cell (x, y, z) is at x stride_[0] + y stride_[1] + z stride_[2]: the axis with the most
+  // cells outermost (build)
+  long stride_[3] = {1, 1, 1};
   // quanta per cell: 2^shift_, as many as int16 holds for the longest axis (at most 2^10)
   int shift_ = 0;
   double inv_quantum_ = 1;
