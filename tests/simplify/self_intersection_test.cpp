@@ -85,8 +85,13 @@ struct GridCase {
   std::vector<Box> box;  // per face idx
   std::vector<bool> gone;
   FaceGrid grid;
-  GridCase() {
-    build_surface(read_soup(std::string(FEAPREP_SOURCE_DIR) + "/tests/data/parts/fandisk.obj"), &s);
+  // turns: the coordinates turned (x, y, z) -> (y, z, x) so many times, which moves the part's
+  // longest axis, and so the grid's order of cells in memory (FaceGrid::build)
+  explicit GridCase(int turns = 0) {
+    TriangleSoup soup = read_soup(std::string(FEAPREP_SOURCE_DIR) + "/tests/data/parts/fandisk.obj");
+    for (auto& p : soup.points)
+      for (int t = 0; t < turns; ++t) p = {p[1], p[2], p[0]};
+    build_surface(soup, &s);
     const Mesh& m = s.mesh;
     for (auto f : m.faces()) {
       auto it = m.cfv_begin(f);
@@ -143,6 +148,27 @@ TEST(FaceGrid, ReportsEveryOverlappingFace) {
   }
   EXPECT_GT(reported, 10000);  // the queries did find faces
   EXPECT_EQ(twice, 0);
+}
+
+// The grid stores its cells with the axis of the most cells outermost: the same queries with
+// the part's longest axis along x, y and z, so each order of the cells in memory is checked.
+TEST(FaceGrid, ReportsEveryOverlappingFaceInEveryCellOrder) {
+  for (int turns = 0; turns < 3; ++turns) {
+    GridCase g(turns);
+    const Mesh& m = g.s.mesh;
+    std::mt19937 rng(11 + turns);
+    std::uniform_int_distribution<int> vertex(0, static_cast<int>(m.n_vertices()) - 1);
+    std::uniform_real_distribution<double> size(0.001, 0.5);
+    long twice = 0, reported = 0;
+    for (int q = 0; q < 100; ++q) {
+      const Vec3 c = m.point(Mesh::VertexHandle(vertex(rng)));
+      const Vec3 half(size(rng), size(rng), size(rng));
+      g.check(c - half, c + half, &twice);
+      g.grid.for_each_near(c - half, c + half, [&](const BoxedFace&) { return ++reported, false; });
+    }
+    EXPECT_GT(reported, 1000) << "turns " << turns;  // the queries did find faces
+    EXPECT_EQ(twice, 0) << "turns " << turns;
+  }
 }
 
 // Faces and queries whose corners lie exactly on cell boundaries, where the choice of the one
