@@ -61,12 +61,12 @@ done
 commit="$(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)"
 dirty="$(git -C "$root" status --porcelain --untracked-files=no 2>/dev/null | head -n 1)"
 [[ -z "$dirty" ]] || commit="$commit (with uncommitted changes)"
-table="$(python3 - "$tmp/t1.data" "$tmp/t2.data" "$rows" <<'EOF'
+table="$(python3 - "$tmp/t1.data" "$tmp/t2.data" "$rows" "$(basename "$feaprep")" <<'EOF'
 import re, subprocess, sys
 
 def samples(path):
     # the feaprep binary's own functions only (not the dynamic loader's start-up of each run)
-    out = subprocess.run(["perf", "report", "-i", path, "--no-children", "--dsos", "feaprep", "--sort", "symbol",
+    out = subprocess.run(["perf", "report", "-i", path, "--no-children", "--dsos", sys.argv[4], "--sort", "symbol",
                           "-n", "--stdio"],
                          capture_output=True, text=True, check=True).stdout
     d = {}
