@@ -130,22 +130,29 @@ struct GridCase {
       if (n > 1) ++*twice;
     }
   }
+  // `count` checks of boxes around random vertices, half-sides from 0.001 to max_half; returns
+  // the faces reported in all.
+  long random_queries(unsigned seed, double max_half, int count, long* twice) {
+    const Mesh& m = s.mesh;
+    std::mt19937 rng(seed);
+    std::uniform_int_distribution<int> vertex(0, static_cast<int>(m.n_vertices()) - 1);
+    std::uniform_real_distribution<double> size(0.001, max_half);
+    long reported = 0;
+    for (int q = 0; q < count; ++q) {
+      const Vec3 c = m.point(Mesh::VertexHandle(vertex(rng)));
+      const Vec3 half(size(rng), size(rng), size(rng));
+      check(c - half, c + half, twice);
+      grid.for_each_near(c - half, c + half, [&](const BoxedFace&) { return ++reported, false; });
+    }
+    return reported;
+  }
 };
 
 // Random boxes, from smaller than a face to a quarter of the part, around random vertices.
 TEST(FaceGrid, ReportsEveryOverlappingFace) {
   GridCase g;
-  const Mesh& m = g.s.mesh;
-  std::mt19937 rng(7);
-  std::uniform_int_distribution<int> vertex(0, static_cast<int>(m.n_vertices()) - 1);
-  std::uniform_real_distribution<double> size(0.001, 1.0);
-  long twice = 0, reported = 0;
-  for (int q = 0; q < 300; ++q) {
-    const Vec3 c = m.point(Mesh::VertexHandle(vertex(rng)));
-    const Vec3 half(size(rng), size(rng), size(rng));
-    g.check(c - half, c + half, &twice);
-    g.grid.for_each_near(c - half, c + half, [&](const BoxedFace&) { return ++reported, false; });
-  }
+  long twice = 0;
+  const long reported = g.random_queries(7, 1.0, 300, &twice);
   EXPECT_GT(reported, 10000);  // the queries did find faces
   EXPECT_EQ(twice, 0);
 }
@@ -155,17 +162,8 @@ TEST(FaceGrid, ReportsEveryOverlappingFace) {
 TEST(FaceGrid, ReportsEveryOverlappingFaceInEveryCellOrder) {
   for (int turns = 0; turns < 3; ++turns) {
     GridCase g(turns);
-    const Mesh& m = g.s.mesh;
-    std::mt19937 rng(11 + turns);
-    std::uniform_int_distribution<int> vertex(0, static_cast<int>(m.n_vertices()) - 1);
-    std::uniform_real_distribution<double> size(0.001, 0.5);
-    long twice = 0, reported = 0;
-    for (int q = 0; q < 100; ++q) {
-      const Vec3 c = m.point(Mesh::VertexHandle(vertex(rng)));
-      const Vec3 half(size(rng), size(rng), size(rng));
-      g.check(c - half, c + half, &twice);
-      g.grid.for_each_near(c - half, c + half, [&](const BoxedFace&) { return ++reported, false; });
-    }
+    long twice = 0;
+    const long reported = g.random_queries(11 + turns, 0.5, 100, &twice);
     EXPECT_GT(reported, 1000) << "turns " << turns;  // the queries did find faces
     EXPECT_EQ(twice, 0) << "turns " << turns;
   }
