@@ -310,10 +310,20 @@ FP_FN void fp_new_tris(int n, int open, const real3* ring, int j, fp_tri* tri) {
  * (u_j, u_k, u_{k+1}) = tri[k] (fp_new_tris) the sphere intersects, or -1 when the zone would
  * be lost. hint is the slot of the zone's current face (-1: none): when that face survives and
  * still passes within FEAPREP_ZONE_KEEP r of the center, the zone stays there (one test
- * instead of n - 2); otherwise the nearest intersecting new triangle is taken, ties to the
- * lower slot. */
+ * instead of n - 2). When it is one of the two faces that vanish, the face next to it around
+ * v is tried the same way: it takes the vanished face's place (a third of a late pass's zones
+ * are on those two faces; on the 200k bracket this took the kernels from 1.04 to 0.91 billion
+ * instructions, with the same meshes on every part tried). Otherwise the nearest intersecting
+ * new triangle is taken, ties to the lower slot. */
 FP_FN int fp_zone_face_tris(int n, int open, const fp_tri* tri, int j, real3 c, real r, int hint) {
   real r2 = r * r;
+  if (hint >= 0 && !fp_face_survives(n, open, j, hint)) {
+    /* the zone's face is one of the two at the collapsed edge (slots j and j - 1): first the
+     * face beyond its other edge from v, which the collapse stretches over the vanished one */
+    int k = hint == j ? hint + 1 : hint - 1;
+    if (!open) k = k < 0 ? k + n : (k >= n ? k - n : k);
+    hint = k >= 0 && k < fp_ring_faces(n, open) && fp_face_survives(n, open, j, k) ? k : -1;
+  }
   if (hint >= 0 && fp_face_survives(n, open, j, hint)) {
     if (fp_ball_meets_tri(c, FEAPREP_ZONE_KEEP * r, &tri[hint])) return hint;
   }

@@ -132,8 +132,18 @@ TEST(CollapseMath, ZoneFaceFindsTheNearestSurvivingFace) {
   // a zone on f_2 stays on (the new) f_2 when that still meets it, although f_3 is nearer
   const real3 c = P(-0.1, 0.55, 0.01);
   EXPECT_EQ(fp_zone_face(6, 0, ring, 0, c, 0.5, 2), 2);
-  // ... and moves to the nearest when its face vanishes (f_0 goes with the collapse into u_0)
-  EXPECT_EQ(fp_zone_face(6, 0, ring, 0, c, 0.5, 0), fp_zone_face(6, 0, ring, 0, c, 0.5, -1));
+  // ... and when its face vanishes (f_0 and f_5 go with the collapse into u_0), it moves to the
+  // face next to that one around v if that still meets it within FEAPREP_ZONE_KEEP r: f_1 for
+  // f_0, although f_2 is nearer (0.074 off f_1's edge u_0 u_2, 0.01 above f_2)
+  EXPECT_EQ(fp_zone_face(6, 0, ring, 0, c, 0.5, -1), 2);
+  EXPECT_EQ(fp_zone_face(6, 0, ring, 0, c, 0.5, 0), 1);
+  // ... or to the nearest if not: f_4, next to f_5, is the lower half of the hexagon
+  EXPECT_EQ(fp_zone_face(6, 0, ring, 0, c, 0.5, 5), 2);
+  // the face next to a vanished one wraps around the ring: collapsing into u_1 removes f_1 and
+  // f_0, and f_0's zone goes to f_5 (0.05 beyond its edge u_1 u_5), not to the nearer f_4
+  const real3 past = P(0.45, -0.2, 0.01);
+  EXPECT_EQ(fp_zone_face(6, 0, ring, 1, past, 0.5, -1), 4);
+  EXPECT_EQ(fp_zone_face(6, 0, ring, 1, past, 0.5, 0), 5);
   // ... or when its face passes farther than FEAPREP_ZONE_KEEP r from the center: 0.2 below
   // the edge u_0 u_3 that the new f_2 and f_3 share, inside f_3
   const real3 low = P(-0.3, -0.2, 0);
