@@ -20,16 +20,14 @@ void apply_collapse(PassState* st, ApplyScope* scope, const Candidate& c, const 
       ++scope->faces_removed;
     }
   for (int z = 0; z < n_zones; ++z) st->zones.face[zone_ids[z]] = face[zone_slot[z]].idx();
-  // the ring, for the grid: surviving slot k becomes (u_j, u_k, u_{k+1})
-  Vec3 u[FEAPREP_MAX_VALENCE];
-  if (st->grid_ready)
-    for (int k = 0; k < c.n; ++k) u[k] = m.point(m.to_vertex_handle(h[k]));
   collapse_halfedge(m, h[j], st->closed);
   ++scope->vertices_removed;
+  // the grid: surviving slot k is now (u_j, u_k, u_{k+1}), with its corners as the mesh orders
+  // them (read back from the ring just written: in cache)
   if (st->grid_ready)
     for (int k = 0; k < nf; ++k) {
       if (fp_face_survives(c.n, c.open ? 1 : 0, j, k))
-        st->grid.add(face[k], u[j], u[k], u[k + 1 == c.n ? 0 : k + 1], scope->pool);
+        st->grid.add(m, face[k], scope->pool);
       else
         st->grid.retire(face[k]);
     }

@@ -151,7 +151,7 @@ void compact_pass_state(PassState* st) {
   st->zones.slot.clear();
   st->zones.indexed.clear();
   // the grid's copies name faces by index
-  if (st->grid_ready) st->grid.rename_faces(fmap, static_cast<int>(st->s->mesh.n_faces()), st->threads);
+  if (st->grid_ready) st->grid.rename(fmap, vmap, static_cast<int>(st->s->mesh.n_faces()), st->threads);
 }
 
 }  // namespace feaprep

@@ -268,19 +268,21 @@ std::array<Vec3, 2> box_of(const Vec3& a, const Vec3& b, const Vec3& c) {
   return x;
 }
 
-// A live face's box, from its three corners.
-std::array<Vec3, 2> face_box(const Mesh& m, Mesh::FaceHandle f) {
+// A live face's corners, in the order of its half-edges from m.halfedge_handle(f) (the order
+// FaceGrid::corners promises), and its box.
+std::array<Vec3, 2> face_box(const Mesh& m, Mesh::FaceHandle f, std::array<int, 3>* corner) {
   auto he = m.halfedge_handle(f);
-  const Vec3& a = m.point(m.to_vertex_handle(he));
-  he = m.next_halfedge_handle(he);
-  const Vec3& b = m.point(m.to_vertex_handle(he));
-  he = m.next_halfedge_handle(he);
-  return box_of(a, b, m.point(m.to_vertex_handle(he)));
+  Mesh::VertexHandle v[3];
+  for (int k = 0; k < 3; ++k, he = m.next_halfedge_handle(he)) {
+    v[k] = m.to_vertex_handle(he);
+    (*corner)[k] = v[k].idx();
+  }
+  return box_of(m.point(v[0]), m.point(v[1]), m.point(v[2]));
 }
 
-// A live face's box in float, rounded outward: lo[3], hi[3].
-std::array<float, 6> float_box(const Mesh& m, Mesh::FaceHandle f) {
-  const std::array<Vec3, 2> x = face_box(m, f);
+// A live face's box in float, rounded outward: lo[3], hi[3]; and its corners.
+std::array<float, 6> float_box(const Mesh& m, Mesh::FaceHandle f, std::array<int, 3>* corner) {
+  const std::array<Vec3, 2> x = face_box(m, f, corner);
   std::array<float, 6> out;
   for (int k = 0; k < 3; ++k) {
     out[k] = float_round_down(x[0][k]);
@@ -328,13 +330,14 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads) {
   // bytes a face rather than the boxes' 24; the bounds are exact in any order, found in parts
   std::vector<float>& extent = extent_;
   extent.resize(live.size());
+  // every copy made here is version 0, the current one; dead slots keep no corners
+  face_.assign(n_slots, FaceRecord{});
   parallel_for(static_cast<long>(live.size()), threads, 8192, [&](long i) {
-    const std::array<float, 6> b = float_box(m, Mesh::FaceHandle(live[i]));
+    const std::array<float, 6> b = float_box(m, Mesh::FaceHandle(live[i]), &face_[live[i]].corner);
     fboxes[i] = b;
     extent[i] = std::max({b[3] - b[0], b[4] - b[1], b[5] - b[2]});
   });
   faces_at_build_ = static_cast<long>(fboxes.size());
-  version_.assign(n_slots, 0u);  // every copy made here is version 0, the current one
   const long n_boxes = static_cast<long>(fboxes.size());
   const int bound_parts = n_boxes < 65536 ? 1 : std::max(1, threads);
   const std::array<Vec3, 2> empty = {Vec3(INFINITY, INFINITY, INFINITY), Vec3(-INFINITY, -INFINITY, -INFINITY)};
@@ -425,7 +428,8 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads) {
                          &start_, &slot_);
 }
 
-void FaceGrid::rename_faces(const std::vector<int>& face_map, int n_faces, int threads) {
+void FaceGrid::rename(const std::vector<int>& face_map, const std::vector<int>& vertex_map, int n_faces,
+                      int threads) {
   // a version that no face reaches: a face's version counts its adds since the last build
   constexpr std::uint32_t kNeverCurrent = std::numeric_limits<std::uint32_t>::max();
   FEAPREP_ASSERT(n_faces > 0);
@@ -441,12 +445,19 @@ void FaceGrid::rename_faces(const std::vector<int>& face_map, int n_faces, int t
       NodePool::Node& nd = pool.at(static_cast<int>(i));
       rename(nd.box, nd.version);
     });
-  std::vector<std::uint32_t> version(n_faces, 0u);
-  const long n_old = static_cast<long>(std::min(face_map.size(), version_.size()));
+  std::vector<FaceRecord> renamed(n_faces);
+  const long n_old = static_cast<long>(std::min(face_map.size(), face_.size()));
   parallel_for(n_old, threads, 65536, [&](long f) {
-    if (face_map[f] >= 0) version[face_map[f]] = version_[f];
+    if (face_map[f] < 0) return;
+    FaceRecord& to = renamed[face_map[f]];
+    to.version = face_[f].version;
+    // a live face's corners are live vertices (a record never filled keeps -1)
+    for (int k = 0; k < 3; ++k) {
+      const int v = face_[f].corner[k];
+      to.corner[k] = v >= 0 && v < static_cast<int>(vertex_map.size()) ? vertex_map[v] : -1;
+    }
   });
-  version_.swap(version);
+  face_.swap(renamed);
 }
 
 long FaceGrid::added_since_build() const {
@@ -460,16 +471,19 @@ double FaceGrid::cell_boundary(int axis, double x) const {
 }
 
 void FaceGrid::add(const Mesh& m, Mesh::FaceHandle f, int pool) {
-  const std::array<Vec3, 2> x = face_box(m, f);
-  add(boxed_from(f.idx(), quantize(x[0], x[1])), pool);
+  std::array<int, 3> corner;
+  const std::array<Vec3, 2> x = face_box(m, f, &corner);
+  add(boxed_from(f.idx(), quantize(x[0], x[1])), corner, pool);
 }
 
-void FaceGrid::add(Mesh::FaceHandle f, const Vec3& a, const Vec3& b, const Vec3& c, int pool) {
-  add(boxed(f.idx(), a, b, c), pool);
+void FaceGrid::add(Mesh::FaceHandle f, const std::array<int, 3>& corner, const Vec3& a, const Vec3& b, const Vec3& c,
+                   int pool) {
+  add(boxed(f.idx(), a, b, c), corner, pool);
 }
 
-void FaceGrid::add(BoxedFace b, int pool) {
+void FaceGrid::add(BoxedFace b, const std::array<int, 3>& corner, int pool) {
   const std::uint32_t version = next_version(b.face);  // older copies of the face are stale from now on
+  face_[b.face].corner = corner;
   for (int z = b.lo[2] >> shift_; z <= b.hi[2] >> shift_; ++z)
     for (int y = b.lo[1] >> shift_; y <= b.hi[1] >> shift_; ++y)
       for (int x = b.lo[0] >> shift_; x <= b.hi[0] >> shift_; ++x) {
@@ -526,14 +540,13 @@ bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, const std::vector<
               b.hi[1] < bf.lo[1] || b.hi[2] < bf.lo[2]);
     }
     if (!any) return false;
-    const Mesh::FaceHandle f(bf.face);
-    if (m.status(f).deleted()) return false;
+    // The face's corners as the grid keeps them with its version (a current copy: the face is
+    // live and has these corners; a deleted face's copies are all stale), and their positions.
     TriRef other;
-    auto he = m.halfedge_handle(f);
-    for (int k = 0; k < 3; ++k, he = m.next_halfedge_handle(he)) {
-      const auto v = m.to_vertex_handle(he);
-      other.v[k] = v.idx();
-      other.p[k] = m.point(v);
+    const std::array<int, 3>& corner = grid.corners(bf.face);
+    for (int k = 0; k < 3; ++k) {
+      other.v[k] = corner[k];
+      other.p[k] = m.point(Mesh::VertexHandle(corner[k]));
     }
     // the faces around the removed vertex are the ones the new faces replace
     if ((other.v[0] == rv) | (other.v[1] == rv) | (other.v[2] == rv)) return false;

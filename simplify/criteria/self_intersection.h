@@ -67,7 +67,7 @@ struct QBox {
 
 // A face's box in quanta, stored with the face index in the grid so that a query scans memory
 // in order and touches the mesh only for faces whose box overlaps: 16 bytes, half of what a box
-// in float took. Each copy's version (the face's version when it was stored, FaceGrid::version_)
+// in float took. Each copy's version (the face's version when it was stored, FaceGrid::face_)
 // sits beside it in an array of its own and is read only for a copy whose box overlaps: an
 // older copy is stale (the face has changed or gone since) and is skipped without reading the
 // mesh.
@@ -122,17 +122,23 @@ class FaceGrid {
   // end, so overlaps are never lost).
   QBox quantize(const Vec3& lo, const Vec3& hi) const;
   double quantum() const { return cell_ / (1 << shift_); }
-  // Makes f findable at its current position (after a collapse changed it, or a new face).
-  // Callers adding side by side use different pools and cells (see cell_boundary).
+  // Makes f findable at its current position (after a collapse changed it, or a new face),
+  // with its corners as m has them now. Callers adding side by side use different pools and
+  // cells (see cell_boundary).
   void add(const Mesh& m, Mesh::FaceHandle f, int pool = 0);
-  // The same for a face whose corners the caller has at hand (a, b, c in any order).
-  void add(Mesh::FaceHandle f, const Vec3& a, const Vec3& b, const Vec3& c, int pool);
+  // The same with the corners given: their ids in the face's order and their positions a, b, c.
+  void add(Mesh::FaceHandle f, const std::array<int, 3>& corner, const Vec3& a, const Vec3& b, const Vec3& c,
+           int pool);
+  // The corner ids of face f as its current copy was stored (by build or add): in the order of
+  // the face's half-edges from m.halfedge_handle(f), the first the to-vertex of that one. Valid
+  // for a face reported by for_each_near (its copy is current).
+  const std::array<int, 3>& corners(int f) const { return face_[f].corner; }
   // Makes every copy of f stale (f was deleted).
   void retire(Mesh::FaceHandle f) { next_version(f.idx()); }
-  // The mesh's faces were renumbered (compact_in_order): old face f is now face_map[f], or gone
-  // (-1). Every copy follows its face; copies of faces that are gone stay stale for good. The
-  // cells stay as they are.
-  void rename_faces(const std::vector<int>& face_map, int n_faces, int threads);
+  // The mesh was renumbered (compact_in_order): old face f is now face_map[f], or gone (-1),
+  // and old vertex v is vertex_map[v]. Every copy follows its face; copies of faces that are
+  // gone stay stale for good. The cells stay as they are.
+  void rename(const std::vector<int>& face_map, const std::vector<int>& vertex_map, int n_faces, int threads);
   // Faces added since the last build (stale copies pile up; rebuild when there are many).
   long added_since_build() const;
   long faces_at_build() const { return faces_at_build_; }
@@ -150,18 +156,19 @@ class FaceGrid {
  private:
   long cell_index(int x, int y, int z) const { return x * stride_[0] + y * stride_[1] + z * stride_[2]; }
   BoxedFace boxed(int face, const Vec3& a, const Vec3& b, const Vec3& c) const;
-  void add(BoxedFace b, int pool);
+  void add(BoxedFace b, const std::array<int, 3>& corner, int pool);
   // A face's version is read by queries on one side of a split pass while the other side may
   // bump it (for a stale copy that reaches across): relaxed atomic access on both sides. A
   // face is only ever bumped by the side that owns it, and faces are added (the array grows)
-  // only outside split passes.
+  // only outside split passes. Its corners are read only through a current copy, which lies
+  // on the reader's side, so never while the other side writes them.
   std::uint32_t version(int f) const {
     // (atomic_ref of a const object only comes with C++26; loading does not write)
-    return std::atomic_ref<std::uint32_t>(const_cast<std::uint32_t&>(version_[f])).load(std::memory_order_relaxed);
+    return std::atomic_ref<std::uint32_t>(const_cast<std::uint32_t&>(face_[f].version)).load(std::memory_order_relaxed);
   }
   std::uint32_t next_version(int f) {
-    if (f >= static_cast<int>(version_.size())) version_.resize(f + 4096, 0u);
-    std::atomic_ref<std::uint32_t> v(version_[f]);
+    if (f >= static_cast<int>(face_.size())) face_.resize(f + 4096);
+    std::atomic_ref<std::uint32_t> v(face_[f].version);
     const std::uint32_t n = v.load(std::memory_order_relaxed) + 1;
     v.store(n, std::memory_order_relaxed);
     return n;
@@ -190,7 +197,15 @@ class FaceGrid {
   std::vector<float> extent_;              // build's scratch: their boxes' longest sides
   std::vector<std::vector<int>> slot_;     // build's scratch: counts, then next slots, per part
   std::vector<int> head_;                  // overflow: first node per cell, -1 = none
-  std::vector<std::uint32_t> version_;     // per face: the version of its current copy
+  // Per face: the version of its current copy, and its corners. Together in 16 bytes: a query
+  // reads the version of each face it meets, and of those it keeps, the corners, which then
+  // come in the same cache line instead of from four or five places in the mesh (on the large
+  // part each was a miss).
+  struct FaceRecord {
+    std::uint32_t version = 0;
+    std::array<int, 3> corner = {-1, -1, -1};
+  };
+  std::vector<FaceRecord> face_;
   NodePool pools_[kPools];                 // overflow nodes, by the pool their adder used
 };
 

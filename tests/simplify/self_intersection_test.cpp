@@ -6,6 +6,7 @@
 #include <random>
 #include <string>
 
+#include "simplify/criteria/link_condition.h"
 #include "simplify/criteria/self_intersection.h"
 #include "simplify/mesh_io.h"
 #include "simplify/validate.h"
@@ -186,7 +187,7 @@ TEST(FaceGrid, BoxesOnCellBoundaries) {
       b[k] = g.grid.cell_boundary(k, p[k] + 0.3);
       c[k] = k == 0 ? a[k] : b[k];
     }
-    g.grid.add(Mesh::FaceHandle(f), a, b, c, 0);
+    g.grid.add(Mesh::FaceHandle(f), {-1, -1, -1}, a, b, c, 0);
     g.box[f] = box_of(a, b, c);
   }
   for (int q = 0; q < 300; ++q) {
@@ -213,7 +214,7 @@ TEST(FaceGrid, FollowsChangedAndRetiredFaces) {
       // onto a vertex some way off (a collapse moves faces onto existing vertices)
       const Vec3 a = m.point(Mesh::VertexHandle(static_cast<int>((7 * f) % m.n_vertices())));
       const Vec3 b = a + Vec3(0.05, 0, 0), c = a + Vec3(0, 0.05, 0.02);
-      g.grid.add(Mesh::FaceHandle(static_cast<int>(f)), a, b, c, 1 + static_cast<int>(f % 2));
+      g.grid.add(Mesh::FaceHandle(static_cast<int>(f)), {-1, -1, -1}, a, b, c, 1 + static_cast<int>(f % 2));
       g.box[f] = box_of(a, b, c);
     }
   }
@@ -270,6 +271,46 @@ TEST(FaceGrid, StopsWhenAsked) {
   int calls = 0;
   g.grid.for_each_near(Vec3(-1e9, -1e9, -1e9), Vec3(1e9, 1e9, 1e9), [&](const BoxedFace&) { return ++calls, true; });
   EXPECT_EQ(calls, 1);
+}
+
+// The corners the grid keeps with each face (new_faces_intersect reads them instead of the
+// mesh) are the mesh's, in its order, after collapses re-add the faces around them and after
+// the mesh is compacted and renumbered.
+TEST(FaceGrid, KeepsEveryFacesCornersThroughCollapsesAndCompaction) {
+  GridCase g;
+  Mesh& m = g.s.mesh;
+  auto expect_mesh_corners = [&](const char* when) {
+    long checked = 0;
+    for (auto f : m.faces()) {
+      auto he = m.halfedge_handle(f);
+      for (int k = 0; k < 3; ++k, he = m.next_halfedge_handle(he))
+        ASSERT_EQ(g.grid.corners(f.idx())[k], m.to_vertex_handle(he).idx()) << when << ", face " << f.idx();
+      ++checked;
+    }
+    EXPECT_GT(checked, 1000) << when;
+  };
+  expect_mesh_corners("after the build");
+  // collapse every 7th vertex that may go into its first neighbour, as the passes do
+  long collapsed = 0;
+  for (int i = 0; i < static_cast<int>(m.n_vertices()); i += 7) {
+    const Mesh::VertexHandle v(i);
+    if (m.status(v).deleted()) continue;
+    const Mesh::HalfedgeHandle h = m.halfedge_handle(v);
+    if (!collapse_topology_ok(m, h)) continue;
+    std::vector<Mesh::FaceHandle> around(m.vf_begin(v), m.vf_end(v));
+    collapse_halfedge(m, h, true);
+    for (auto f : around) {
+      if (m.status(f).deleted()) g.grid.retire(f);
+      else g.grid.add(m, f, 1);
+    }
+    ++collapsed;
+  }
+  EXPECT_GT(collapsed, 500);
+  expect_mesh_corners("after the collapses");
+  std::vector<int> vertex_map, face_map;
+  compact_in_order(&g.s, &vertex_map, &face_map);
+  g.grid.rename(face_map, vertex_map, static_cast<int>(m.n_faces()), 1);
+  expect_mesh_corners("after compaction");
 }
 
 }  // namespace
