@@ -441,9 +441,10 @@ void FaceGrid::rename(const std::vector<int>& face_map, const std::vector<int>& 
   const long n_items = start_.empty() ? 0 : start_.back();
   parallel_for(n_items, threads, 65536, [&](long i) { rename(items_[i], item_version_[i]); });
   for (auto& pool : pools_)
-    parallel_for(static_cast<long>(pool.size()), threads, 65536, [&](long i) {
+    parallel_for(static_cast<long>(pool.size()), threads, 16384, [&](long i) {
       NodePool::Node& nd = pool.at(static_cast<int>(i));
-      rename(nd.box, nd.version);
+      for (int k = 0; k < NodePool::kSlots; ++k)
+        if (nd.box[k].face >= 0) rename(nd.box[k], nd.version[k]);
     });
   std::vector<FaceRecord> renamed(n_faces);
   const long n_old = static_cast<long>(std::min(face_map.size(), face_.size()));
@@ -462,7 +463,7 @@ void FaceGrid::rename(const std::vector<int>& face_map, const std::vector<int>& 
 
 long FaceGrid::added_since_build() const {
   long n = 0;
-  for (const auto& pool : pools_) n += static_cast<long>(pool.size());
+  for (const auto& pool : pools_) n += static_cast<long>(pool.copies);
   return n;
 }
 
@@ -488,7 +489,20 @@ void FaceGrid::add(BoxedFace b, const std::array<int, 3>& corner, int pool) {
     for (int y = b.lo[1] >> shift_; y <= b.hi[1] >> shift_; ++y)
       for (int x = b.lo[0] >> shift_; x <= b.hi[0] >> shift_; ++x) {
         const long c = cell_index(x, y, z);
-        head_[c] = (pool << kPoolShift) | pools_[pool].push({b, version, head_[c]});
+        ++pools_[pool].copies;
+        // into a free slot of the cell's newest node, else a new node in front (cells are
+        // written by one caller at a time, whichever pool holds their nodes)
+        if (head_[c] >= 0) {
+          NodePool::Node& nd = node(head_[c]);
+          int k = 1;
+          while (k < NodePool::kSlots && nd.box[k].face >= 0) ++k;
+          if (k < NodePool::kSlots) {
+            nd.box[k] = b;
+            nd.version[k] = version;
+            continue;
+          }
+        }
+        head_[c] = (pool << kPoolShift) | pools_[pool].push(b, version, head_[c]);
       }
 }
 

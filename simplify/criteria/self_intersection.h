@@ -81,29 +81,44 @@ static_assert(sizeof(BoxedFace) == 16, "for_each_near reads a copy as one 16-byt
 // read nodes appended before (the block table is reserved once and never reallocated). Each
 // pool on cache lines of its own: the two halves of a split pass push to theirs side by side
 // (common/cache_line.h).
+// A node is one cache line holding up to kSlots copies of one cell: a cell's newest node is
+// filled before another is chained in front of it. A query walks a cell's chain one miss per
+// node, not one per copy (on the large part the chains held 112 copies per query on average,
+// nearly half of all it scanned; each a cache miss while they were one per node).
 class alignas(kCacheLine) NodePool {
  public:
-  struct Node {
-    BoxedFace box;
-    std::uint32_t version;
+  static constexpr int kSlots = 3;
+  struct alignas(64) Node {
+    BoxedFace box[kSlots];  // an unused slot has face -1 and an empty box (no query takes it)
+    std::uint32_t version[kSlots];
     int next;  // node ref, -1 = none
   };
-  static constexpr int kBlockBits = 14;
+  static_assert(sizeof(Node) == 64, "a node is one cache line");
+  static constexpr int kBlockBits = 12;
   static constexpr int kMaxBlocks = 1 << (29 - kBlockBits);  // node refs have 29 bits
   NodePool() { blocks_.reserve(kMaxBlocks); }
   NodePool(const NodePool&) = delete;
   NodePool& operator=(const NodePool&) = delete;
-  int push(const Node& n) {
-    const size_t b = size_ >> kBlockBits;
-    FEAPREP_ASSERT(b < static_cast<size_t>(kMaxBlocks));
-    if (b == blocks_.size()) blocks_.emplace_back(new Node[size_t{1} << kBlockBits]);
-    blocks_[b][size_ & ((size_t{1} << kBlockBits) - 1)] = n;
+  // a new node with b in its first slot, chained in front of next
+  int push(const BoxedFace& b, std::uint32_t version, int next) {
+    const size_t k = size_ >> kBlockBits;
+    FEAPREP_ASSERT(k < static_cast<size_t>(kMaxBlocks));
+    if (k == blocks_.size()) blocks_.emplace_back(new Node[size_t{1} << kBlockBits]);
+    Node& n = blocks_[k][size_ & ((size_t{1} << kBlockBits) - 1)];
+    n.box[0] = b;
+    n.version[0] = version;
+    for (int s = 1; s < kSlots; ++s) {
+      n.box[s] = {-1, {32767, 32767, 32767}, {-32768, -32768, -32768}};
+      n.version[s] = 0;
+    }
+    n.next = next;
     return static_cast<int>(size_++);
   }
   const Node& operator[](int i) const { return blocks_[i >> kBlockBits][i & ((1 << kBlockBits) - 1)]; }
   Node& at(int i) { return blocks_[i >> kBlockBits][i & ((1 << kBlockBits) - 1)]; }
-  size_t size() const { return size_; }
-  void clear() { size_ = 0; }  // keeps the blocks
+  size_t size() const { return size_; }  // nodes
+  size_t copies = 0;                      // copies stored (counted by FaceGrid::add)
+  void clear() { size_ = copies = 0; }    // keeps the blocks
 
  private:
   std::vector<std::unique_ptr<Node[]>> blocks_;
@@ -176,6 +191,7 @@ class FaceGrid {
   // overflow node references: pool in the top bits, index below
   static constexpr int kPoolShift = 29;
   const NodePool::Node& node(int ref) const { return pools_[ref >> kPoolShift][ref & ((1 << kPoolShift) - 1)]; }
+  NodePool::Node& node(int ref) { return pools_[ref >> kPoolShift].at(ref & ((1 << kPoolShift) - 1)); }
   Vec3 origin_;
   double cell_ = 1, inv_cell_ = 1;
   int dim_[3] = {1, 1, 1};
@@ -279,7 +295,9 @@ void FaceGrid::for_each_near(const Vec3& lo, const Vec3& hi, Fn&& fn) const {
           if (take(items_[i]) && item_version_[i] == version(items_[i].face) && fn(items_[i])) return;
         for (int n = head_[c]; n >= 0;) {
           const NodePool::Node& nd = node(n);
-          if (take(nd.box) && nd.version == version(nd.box.face) && fn(nd.box)) return;
+          if (nd.next >= 0) __builtin_prefetch(&node(nd.next));  // the chain's next miss, meanwhile
+          for (int k = 0; k < NodePool::kSlots; ++k)
+            if (take(nd.box[k]) && nd.version[k] == version(nd.box[k].face) && fn(nd.box[k])) return;
           n = nd.next;
         }
       }
