@@ -3,6 +3,8 @@
 // according to the results from intersect3D").
 #include "simplify/pass.h"
 
+#include <array>
+
 namespace feaprep {
 
 void apply_collapse(PassState* st, ApplyScope* scope, const Candidate& c, const Mesh::HalfedgeHandle* h,
@@ -20,16 +22,29 @@ void apply_collapse(PassState* st, ApplyScope* scope, const Candidate& c, const 
       ++scope->faces_removed;
     }
   for (int z = 0; z < n_zones; ++z) st->zones.face[zone_ids[z]] = face[zone_slot[z]].idx();
+  // the ring, for the grid: surviving slot k becomes (u_j, u_k, u_{k+1}), in this cyclic order
+  int u[FEAPREP_MAX_VALENCE];
+  Vec3 p[FEAPREP_MAX_VALENCE];
+  if (st->grid_ready)
+    for (int k = 0; k < c.n; ++k) {
+      u[k] = m.to_vertex_handle(h[k]).idx();
+      p[k] = m.point(Mesh::VertexHandle(u[k]));
+    }
   collapse_halfedge(m, h[j], st->closed);
   ++scope->vertices_removed;
-  // the grid: surviving slot k is now (u_j, u_k, u_{k+1}), with its corners as the mesh orders
-  // them (read back from the ring just written: in cache)
   if (st->grid_ready)
     for (int k = 0; k < nf; ++k) {
-      if (fp_face_survives(c.n, c.open ? 1 : 0, j, k))
-        st->grid.add(m, face[k], scope->pool);
-      else
+      if (!fp_face_survives(c.n, c.open ? 1 : 0, j, k)) {
         st->grid.retire(face[k]);
+        continue;
+      }
+      const int k1 = k + 1 == c.n ? 0 : k + 1;
+      // the grid keeps the corners starting where the face's half-edge points (FaceGrid::corners)
+      const int first = m.to_vertex_handle(m.halfedge_handle(face[k])).idx();
+      const std::array<int, 3> corner = first == u[j]   ? std::array<int, 3>{u[j], u[k], u[k1]}
+                                        : first == u[k] ? std::array<int, 3>{u[k], u[k1], u[j]}
+                                                        : std::array<int, 3>{u[k1], u[j], u[k]};
+      st->grid.add(face[k], corner, p[j], p[k], p[k1], scope->pool);
     }
 }
 
