@@ -62,10 +62,12 @@ void unstick_ring(PassState* st, const Candidate& c, const Mesh::HalfedgeHandle*
   }
 }
 
-// Candidates in a pass from which on the apply phase runs as two halves side by side. Small
-// parts need it too: fandisk's first passes have 500 to 1,600 candidates, and its curved rings
-// spend 5 us each in the intersection test (its first pass applied 8 -> 6 ms with halves).
+// Candidates in a pass from which on the apply phase runs in slabs side by side. Small parts
+// need it too: fandisk's first passes have 500 to 1,600 candidates, and its curved rings spend
+// 5 us each in the intersection test (its first pass applied 8 -> 6 ms in two halves).
 constexpr long kSplitCandidates = 200;
+// Most slabs of a split apply (each has a grid pool of its own: FaceGrid::kPools).
+constexpr int kMaxSlabs = 8;
 
 // A scope with `share` of the room left in the volume budget and in every region.
 ApplyScope make_scope(const PassState& st, double share, int pool) {
@@ -234,6 +236,110 @@ void apply_candidates(PassState* st, const SimplifyOptions& options, const PassC
   }
 }
 
+// Slabs a split apply cuts `n` candidates into: two for a few hundred, up to kMaxSlabs for tens
+// of thousands (fixed by the count, never by the thread count, so the result is the same on any
+// number of threads).
+int slabs_for(long n) { return static_cast<int>(std::clamp<long>(n / 2000, 2, kMaxSlabs)); }
+
+// Scopes for `n` stretches side by side: each with 1/n of the room left in the volume budget,
+// the regions' face quotas shared out, and a grid pool of its own (1 .. n).
+std::vector<ApplyScope> make_scopes(const PassState& st, int n) {
+  std::vector<ApplyScope> sc;
+  for (int k = 0; k < n; ++k) sc.push_back(make_scope(st, 1.0 / n, 1 + k));
+  for (size_t r = 0; r < st.region_faces.size(); ++r) {
+    const long q = sc[0].quota[r];
+    for (int k = 0; k < n; ++k) sc[k].quota[r] = q / n + (k < q % n ? 1 : 0);
+  }
+  return sc;
+}
+
+// Applies `which` (candidate indices, in order) in slabs across `axis`, side by side, and returns
+// the candidates left for the caller to apply alone.
+//
+// The cuts sit at quantiles of the candidates' positions (on a cell boundary of the grid when
+// there is one: no cell is written from two slabs). A candidate whose ring box (with a margin)
+// lies between two cuts belongs to that slab; the slabs run side by side, in any order, each
+// candidate of a slab in candidate order. That is safe because a collapse reads and writes only
+// its own 1-ring and the 1-ring of its destination, and queries the grid only inside its ring's
+// box: two rings on either side of a cut share no vertex, face or cell. The candidates across
+// one cut come next, at even cuts side by side, then at odd cuts (two bands at cuts two apart
+// are separated by the cut between them). Candidates across two cuts are returned.
+// Many slabs rather than two halves: the threads take them as they come, so a slow slab (a
+// thread that lost its CPU for a while, a region of costly rings) holds no other thread up.
+std::vector<long> apply_in_slabs(PassState* st, const SimplifyOptions& options, const PassCandidates& pc,
+                                 const kernels::ZoneTable& table, const std::vector<std::uint8_t>& flat,
+                                 const std::vector<std::array<Vec3, 2>>& ring_box, int axis,
+                                 const std::vector<long>& which, PassResult* res) {
+  std::vector<long> rest;
+  if (which.empty()) return rest;
+  const Mesh& m = st->s->mesh;
+  const double margin = 1e4 * st->eps;  // far more than the float rounding of the grid's boxes
+  // the cuts: quantiles of a regular sample of the positions, increasing, well apart
+  const int k_slabs = slabs_for(static_cast<long>(which.size()));
+  const size_t step = std::max<size_t>(1, which.size() / 4096);
+  std::vector<double> sample;
+  for (size_t i = 0; i < which.size(); i += step) sample.push_back(m.point(pc.list[which[i]].v)[axis]);
+  std::sort(sample.begin(), sample.end());
+  // A cut must not pass through a plane across the axis: a CAD part's planes hold thousands
+  // of vertices at one coordinate, all of which a cut there would leave to a band. So a cut goes
+  // between two sampled positions (on the grid, at the first cell boundary from there), at the
+  // first such place with no sampled position within twice the margin.
+  auto clear_of_samples = [&](double c) {
+    const auto near = std::lower_bound(sample.begin(), sample.end(), c - 2 * margin);
+    return near == sample.end() || *near > c + 2 * margin;
+  };
+  std::vector<double> cut;
+  for (int k = 1; k < k_slabs; ++k) {
+    size_t q = sample.size() * k / k_slabs;
+    double c = NAN;
+    for (int tries = 0; tries < 8 && std::isnan(c); ++tries) {
+      const auto above = std::upper_bound(sample.begin() + q, sample.end(), sample[q]);
+      if (above == sample.end()) break;
+      double x = 0.5 * (sample[q] + *above);
+      if (st->grid_ready) {
+        x = st->grid.cell_boundary(axis, x);
+        if (x <= sample[q]) x += st->grid.cell();  // the boundary at or above the midpoint
+      }
+      if (clear_of_samples(x)) c = x;
+      q = static_cast<size_t>(std::upper_bound(sample.begin(), sample.end(), x) - sample.begin());
+      if (q >= sample.size()) break;
+    }
+    if (!std::isnan(c) && (cut.empty() || c > cut.back() + 4 * margin)) cut.push_back(c);
+  }
+  // each candidate: slab s (between cuts s-1 and s), band c (across cut c only), or the rest
+  const int n_cuts = static_cast<int>(cut.size());
+  std::vector<std::vector<long>> slab(n_cuts + 1), band(n_cuts);
+  for (long i : which) {
+    const double a = ring_box[i][0][axis] - margin, b = ring_box[i][1][axis] + margin;
+    // cuts below a, and cuts below b: the cuts in [a, b] are those between
+    const int below_a = static_cast<int>(std::lower_bound(cut.begin(), cut.end(), a) - cut.begin());
+    const int below_b = static_cast<int>(std::upper_bound(cut.begin(), cut.end(), b) - cut.begin());
+    if (below_b == below_a) slab[below_a].push_back(i);
+    else if (below_b == below_a + 1) band[below_a].push_back(i);
+    else rest.push_back(i);
+  }
+  // Runs the non-empty `lists` side by side, each in a scope of its own with an equal share.
+  auto side_by_side = [&](const std::vector<const std::vector<long>*>& lists) {
+    if (lists.empty()) return;
+    std::vector<ApplyScope> sc = make_scopes(*st, static_cast<int>(lists.size()));
+    parallel_for(static_cast<long>(lists.size()), st->threads, 1, [&](long k) {
+      apply_candidates(st, options, pc, table, flat, *lists[k], &sc[k]);
+    });
+    for (const ApplyScope& k : sc) merge_scope(st, k, res);
+  };
+  std::vector<const std::vector<long>*> run;
+  for (const auto& l : slab)
+    if (!l.empty()) run.push_back(&l);
+  side_by_side(run);
+  for (int parity = 0; parity < 2; ++parity) {
+    run.clear();
+    for (int c = parity; c < n_cuts; c += 2)
+      if (!band[c].empty()) run.push_back(&band[c]);
+    side_by_side(run);
+  }
+  return rest;
+}
+
 }  // namespace
 
 PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Backend* backend) {
@@ -289,11 +395,11 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
   backend->evaluate(&pc.layout, table, st->eval);
   res.t_kernels = seconds_since(t0);
 
-  // 4. CPU tests and apply (apply_candidates). Large passes are applied as two halves of the
-  // surface side by side, split across the longest axis on a grid cell boundary (flat
-  // candidates first, then the others); candidates whose ring reaches across the split (a thin
-  // band) follow, alone. The split does not depend on the thread count, so neither does the
-  // result. Each half may use half of the room left in the volume budget and in each region.
+  // 4. CPU tests and apply (apply_candidates). Large passes are applied in slabs of the surface
+  // side by side, cut across the longest axis on grid cell boundaries (flat candidates first,
+  // then the others; apply_in_slabs); candidates whose ring reaches across a cut (a thin band)
+  // follow. The cuts do not depend on the thread count, so neither does the result. Each of n
+  // slabs may use 1/n of the room left in the volume budget and in each region.
   t0 = Clock::now();
   const long n_cand = static_cast<long>(pc.list.size());
   std::vector<std::uint8_t> flat(n_cand, 0);
@@ -320,41 +426,13 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
     }
     const Vec3 ext = hi - lo;
     const int axis = ext[0] >= ext[1] && ext[0] >= ext[2] ? 0 : (ext[1] >= ext[2] ? 1 : 2);
-    const double margin = 1e4 * st->eps;  // far more than the float rounding of the grid's boxes
-    // Applies `which` as two halves side by side, cut at their median along the axis (on a
-    // cell boundary of the grid, when there is one); returns the candidates that straddle.
-    auto run_halves = [&](const std::vector<long>& which) {
-      std::vector<long> straddle;
-      if (which.empty()) return straddle;
-      std::vector<double> coord(which.size());
-      for (size_t i = 0; i < which.size(); ++i) coord[i] = m.point(pc.list[which[i]].v)[axis];
-      std::nth_element(coord.begin(), coord.begin() + coord.size() / 2, coord.end());
-      double cut = coord[coord.size() / 2];
-      if (st->grid_ready) cut = st->grid.cell_boundary(axis, cut);
-      std::vector<long> side[2];
-      for (long i : which) {
-        if (ring_box[i][1][axis] < cut - margin) side[0].push_back(i);
-        else if (ring_box[i][0][axis] > cut + margin) side[1].push_back(i);
-        else straddle.push_back(i);
-      }
-      ApplyScope half[2] = {make_scope(*st, 0.5, 1), make_scope(*st, 0.5, 2)};
-      for (size_t r = 0; r < half[0].quota.size(); ++r) {
-        half[1].quota[r] = half[0].quota[r] - half[0].quota[r] / 2;
-        half[0].quota[r] = half[0].quota[r] / 2;
-      }
-      parallel_for(2, st->threads, 1, [&](long k) {
-        apply_candidates(st, options, pc, table, flat, side[k], &half[k]);
-      });
-      for (const ApplyScope& k : half) merge_scope(st, k, &res);
-      return straddle;
-    };
     // Flat candidates first: they need no grid. Then, if any other needs it, the grid is built
     // (on the surface as it now is, smaller) and the others go, cut on its cells.
     std::vector<long> flat_ones, others;
     for (long i = 0; i < n_cand; ++i) (flat[i] ? flat_ones : others).push_back(i);
-    band = run_halves(flat_ones);
+    band = apply_in_slabs(st, options, pc, table, flat, ring_box, axis, flat_ones, &res);
     if (!others.empty()) st->query_grid();
-    const std::vector<long> more = run_halves(others);
+    const std::vector<long> more = apply_in_slabs(st, options, pc, table, flat, ring_box, axis, others, &res);
     band.insert(band.end(), more.begin(), more.end());
     std::sort(band.begin(), band.end());  // candidate order
   } else {

@@ -84,11 +84,11 @@ struct PassState {
   }
 };
 
-// The books of one stretch of the apply phase: the whole pass, or one of the two halves of the
+// The books of one stretch of the apply phase: the whole pass, or one of the slabs of the
 // surface that are applied side by side (pass.cpp, step 4). A scope admits a removal only
 // within its own share of the volume budget and of each region's faces, and keeps its own
 // counts and grid pool; run_pass merges them when the stretch is done.
-// Two scopes are written side by side, at every collapse: each on cache lines of its own
+// Scopes are written side by side, at every collapse: each on cache lines of its own
 // (common/cache_line.h), its region counts too.
 struct alignas(kCacheLine) ApplyScope {
   double lo = 0, hi = 0, delta = 0;  // volume change of this scope: lo <= delta <= hi

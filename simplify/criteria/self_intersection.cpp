@@ -386,10 +386,10 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads) {
   inv_quantum_ = inv_cell_ * (1 << shift_);
   for (int c = 0; c < 3; ++c) qmax_[c] = (dim_[c] << shift_) - 1;
   // The cells in memory: the axis with the most cells outermost, the one with the fewest
-  // innermost. The two halves of a split pass (pass.cpp) cut the surface across its longest
-  // axis and write the overflow heads of their cells side by side: with that axis outermost
-  // their cells fill two separate stretches of head_, where with it innermost every row of
-  // cells had both halves' heads in one cache line (false sharing, common/cache_line.h).
+  // innermost. The slabs of a split pass (pass.cpp) cut the surface across its longest axis
+  // and write the overflow heads of their cells side by side: with that axis outermost their
+  // cells fill separate stretches of head_, where with it innermost every row of cells had two
+  // slabs' heads in one cache line (false sharing, common/cache_line.h).
   int axis_order[3] = {0, 1, 2};
   std::stable_sort(axis_order, axis_order + 3, [&](int a, int b) { return dim_[a] < dim_[b]; });
   stride_[axis_order[0]] = 1;

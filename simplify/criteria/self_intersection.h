@@ -79,7 +79,7 @@ static_assert(sizeof(BoxedFace) == 16, "for_each_near reads a copy as one 16-byt
 
 // Overflow nodes of the grid, in blocks that never move: one caller may append while others
 // read nodes appended before (the block table is reserved once and never reallocated). Each
-// pool on cache lines of its own: the two halves of a split pass push to theirs side by side
+// pool on cache lines of its own: the slabs of a split pass push to theirs side by side
 // (common/cache_line.h).
 // A node is one cache line holding up to kSlots copies of one cell: a cell's newest node is
 // filled before another is chained in front of it. A query walks a cell's chain one miss per
@@ -95,7 +95,7 @@ class alignas(kCacheLine) NodePool {
   };
   static_assert(sizeof(Node) == 64, "a node is one cache line");
   static constexpr int kBlockBits = 12;
-  static constexpr int kMaxBlocks = 1 << (29 - kBlockBits);  // node refs have 29 bits
+  static constexpr int kMaxBlocks = 1 << (27 - kBlockBits);  // node refs have 27 bits
   NodePool() { blocks_.reserve(kMaxBlocks); }
   NodePool(const NodePool&) = delete;
   NodePool& operator=(const NodePool&) = delete;
@@ -128,7 +128,7 @@ class alignas(kCacheLine) NodePool {
 class FaceGrid {
  public:
   // Faces added by different callers side by side go to different pools (0 .. kPools-1).
-  static constexpr int kPools = 3;
+  static constexpr int kPools = 9;
 
   // Indexes every live face of m in cells of about the mean face extent (enlarged so that the
   // grid has at most about max_cells cells).
@@ -137,6 +137,7 @@ class FaceGrid {
   // end, so overlaps are never lost).
   QBox quantize(const Vec3& lo, const Vec3& hi) const;
   double quantum() const { return cell_ / (1 << shift_); }
+  double cell() const { return cell_; }  // a cell's side
   // Makes f findable at its current position (after a collapse changed it, or a new face),
   // with its corners as m has them now. Callers adding side by side use different pools and
   // cells (see cell_boundary).
@@ -189,7 +190,7 @@ class FaceGrid {
     return n;
   }
   // overflow node references: pool in the top bits, index below
-  static constexpr int kPoolShift = 29;
+  static constexpr int kPoolShift = 27;
   const NodePool::Node& node(int ref) const { return pools_[ref >> kPoolShift][ref & ((1 << kPoolShift) - 1)]; }
   NodePool::Node& node(int ref) { return pools_[ref >> kPoolShift].at(ref & ((1 << kPoolShift) - 1)); }
   Vec3 origin_;

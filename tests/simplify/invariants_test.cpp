@@ -48,6 +48,14 @@ std::string make_input(const PartCase& c, const ScratchDir& dir) {
         .write_off(p);
     return p;
   }
+  if (c.name == "fine_wavy_slab") {
+    // 60,000 vertices: the first passes have 15,000 candidates and more, which are applied in
+    // seven or eight slabs side by side (pass.cpp, apply_in_slabs), with bands across the cuts
+    const std::string p = dir / "fine_wavy_slab.off";
+    wavy_box(20, 10, 4, 100, [](double x, double y) { return 0.4 * std::sin(x * 0.5) * std::cos(y * 0.7); })
+        .write_off(p);
+    return p;
+  }
   if (c.name == "three_components") {
     // a fine wavy box, a second one beside it and a lone tetrahedron: every component must
     // stay a valid closed surface (the tetrahedron cannot lose a vertex)
@@ -208,6 +216,7 @@ std::vector<PartCase> parts() {
       {"bracket_20k_radii_file", source("examples/bracket/bracket_20k.stl"), "", "0.1%", true},
       {"thin_wavy_wall", "", "1.3%", "1%"},
       {"three_components", "", "1.3%", "0.1%"},
+      {"fine_wavy_slab", "", "1.3%", "0.1%"},
   };
   for (const char* name : {"flange_20k", "plate_20k", "bracket_200k", "flange_200k", "plate_200k"}) {
     std::string n = name;
