@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <memory>
 #include <new>
+#include <type_traits>
 #include <vector>
 
 #include "kernels/collapse_math.h"
@@ -21,9 +22,13 @@ namespace feaprep::kernels {
 // Host storage for the pass layout: aligned to 4 KiB, so that an OpenCL device may use it in
 // place (CL_MEM_USE_HOST_PTR: PoCL then copies nothing, a GPU driver may pin it); grown when a
 // pass needs more and otherwise kept from pass to pass. Contents are not initialised, and not
-// kept when it grows: every pass sizes the arrays first, then writes what it reads.
+// kept when it grows: every pass sizes the arrays first, then writes what it reads. T must be an
+// implicit-lifetime type (numbers, or a class with a trivial copy constructor and destructor, as
+// OpenMesh's handles): aligned_alloc then creates its objects, and no constructor runs.
 template <class T>
 class HostArray {
+  static_assert(std::is_trivially_copyable_v<T> && std::is_trivially_destructible_v<T>,
+                "HostArray holds implicit-lifetime types only");
  public:
   HostArray() = default;
   HostArray(const HostArray&) = delete;

@@ -14,7 +14,7 @@ namespace feaprep {
 
 void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vector<int>& chosen,
                        const std::vector<std::uint32_t>& allowed, int threads,
-                       std::vector<Mesh::HalfedgeHandle>* ring_scratch, PassCandidates* out) {
+                       kernels::HostArray<Mesh::HalfedgeHandle>* ring_scratch, PassCandidates* out) {
   const Mesh& m = s.mesh;
   const long count = static_cast<long>(chosen.size());
   // small chunks: late passes have few candidates with thousands of zones each
@@ -25,12 +25,13 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vec
   // zones (work per zone).
   constexpr long kParallelCandidates = 4096, kParallelZones = 65536;
   const int threads_1 = count >= kParallelCandidates ? threads : 1;
-  out->list.assign(count, Candidate());
+  out->list.resize(count);  // every field is set below
   out->layout.rows.clear();
 
   // (1) rings and zone counts; the rings go to the caller's scratch at a stride of the largest
-  // valence (kept across passes: a first pass has a quarter of a million candidates, and
-  // allocating and initialising 32 handles for each costs more than the rest of this step)
+  // valence (kept across passes, and never initialised: a first pass has a quarter of a million
+  // candidates, and initialising 32 handles for each, one thread writing 33 MB of fresh pages,
+  // took 28 ms of that pass's 100 ms gather on the large part)
   std::vector<int> n_zones(count, 0);
   if (ring_scratch->size() < static_cast<size_t>(count) * FEAPREP_MAX_VALENCE)
     ring_scratch->resize(static_cast<size_t>(count) * FEAPREP_MAX_VALENCE);
@@ -107,7 +108,7 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vec
     const Candidate& c = out->list[i];
     const long g = c.at;
     const Mesh::HalfedgeHandle* h = &rings[i * FEAPREP_MAX_VALENCE];
-    std::copy(h, h + c.n, out->ring_he.begin() + c.he_begin);
+    std::copy(h, h + c.n, out->ring_he.data() + c.he_begin);
     const auto& p = m.point(c.v);
     for (int d = 0; d < 3; ++d) L.position[3 * g + d] = p[d];
     double* ring = &L.ring[L.ring_begin[g]];

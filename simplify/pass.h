@@ -41,7 +41,7 @@ struct Candidate {
 };
 struct PassCandidates {
   std::vector<Candidate> list;  // in processing order (flattest first)
-  std::vector<Mesh::HalfedgeHandle> ring_he;
+  kernels::HostArray<Mesh::HalfedgeHandle> ring_he;  // (left unset as allocated, like the layout)
   kernels::PassLayout layout;   // their rows for the kernels, and the kernels' results
 };
 
@@ -67,7 +67,7 @@ struct PassState {
   std::vector<int> live;           // idx of the live vertices, ascending
   std::vector<std::uint8_t> blocked;  // scratch for the independent set
   VertexSurvey survey;             // scratch for the survey
-  std::vector<Mesh::HalfedgeHandle> ring_scratch;  // scratch for gather_candidates
+  kernels::HostArray<Mesh::HalfedgeHandle> ring_scratch;  // scratch for gather_candidates
   // the pass's candidates, kept so that their layout's storage is reused (a first pass on a
   // large part fills some 100 MB)
   PassCandidates candidates;
@@ -118,7 +118,7 @@ std::vector<int> greedy_independent_set(const Mesh& m, const std::vector<double>
 // ring_scratch: kept by the caller across passes (grown as needed, never shrunk).
 void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vector<int>& chosen,
                        const std::vector<std::uint32_t>& allowed, int threads,
-                       std::vector<Mesh::HalfedgeHandle>* ring_scratch, PassCandidates* out);
+                       kernels::HostArray<Mesh::HalfedgeHandle>* ring_scratch, PassCandidates* out);
 
 // apply_collapse.cpp: collapse v into u_j; reassign its zones to the faces given by
 // zone_slot (ring slots); register the changed faces in the grid.

@@ -42,7 +42,7 @@ TEST(Batch, GatherLaysOutEveryCandidateOnceRowByRowWithItsRingAndZones) {
   ASSERT_GT(chosen.size(), 100u);
 
   for (int threads : {1, 2}) {
-    std::vector<Mesh::HalfedgeHandle> scratch;
+    kernels::HostArray<Mesh::HalfedgeHandle> scratch;
     PassCandidates pc;
     gather_candidates(s, zones, chosen, allowed, threads, &scratch, &pc);
     const kernels::PassLayout& L = pc.layout;
