@@ -66,8 +66,10 @@ void unstick_ring(PassState* st, const Candidate& c, const Mesh::HalfedgeHandle*
 // need it too: fandisk's first passes have 500 to 1,600 candidates, and its curved rings spend
 // 5 us each in the intersection test (its first pass applied 8 -> 6 ms in two halves).
 constexpr long kSplitCandidates = 200;
-// Most slabs of a split apply (each has a grid pool of its own: FaceGrid::kPools).
+// Most slabs of a split apply (each has a grid pool of its own, 1 .. kMaxSlabs; pool 0 is the
+// whole pass's).
 constexpr int kMaxSlabs = 8;
+static_assert(kMaxSlabs + 1 <= FaceGrid::kPools, "a grid pool for every slab");
 
 // A scope with `share` of the room left in the volume budget and in every region.
 ApplyScope make_scope(const PassState& st, double share, int pool) {

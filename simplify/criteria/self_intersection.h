@@ -95,7 +95,8 @@ class alignas(kCacheLine) NodePool {
   };
   static_assert(sizeof(Node) == 64, "a node is one cache line");
   static constexpr int kBlockBits = 12;
-  static constexpr int kMaxBlocks = 1 << (27 - kBlockBits);  // node refs have 27 bits
+  static constexpr int kRefBits = 27;  // a node's index in its pool (FaceGrid keeps the pool above)
+  static constexpr int kMaxBlocks = 1 << (kRefBits - kBlockBits);
   NodePool() { blocks_.reserve(kMaxBlocks); }
   NodePool(const NodePool&) = delete;
   NodePool& operator=(const NodePool&) = delete;
@@ -189,8 +190,9 @@ class FaceGrid {
     v.store(n, std::memory_order_relaxed);
     return n;
   }
-  // overflow node references: pool in the top bits, index below
-  static constexpr int kPoolShift = 27;
+  // overflow node references: pool in the top bits, index below (a non-negative int)
+  static constexpr int kPoolShift = NodePool::kRefBits;
+  static_assert(kPools <= 1 << (31 - kPoolShift), "every pool's references fit an int");
   const NodePool::Node& node(int ref) const { return pools_[ref >> kPoolShift][ref & ((1 << kPoolShift) - 1)]; }
   NodePool::Node& node(int ref) { return pools_[ref >> kPoolShift].at(ref & ((1 << kPoolShift) - 1)); }
   Vec3 origin_;
