@@ -18,6 +18,18 @@ class Backend {
   // Evaluates every candidate of the pass: edge choice, flip and volume, zone tests. Reads
   // the layout's inputs and writes its results.
   virtual void evaluate(PassLayout* layout, const ZoneTable& zones, const EvalOptions& options) = 0;
+  // Streaming, instead of evaluate (issue 6: the host's gathering overlapped with the
+  // kernels). begin_stream is called once the pass's layout is sized and its offsets are
+  // written, before its candidates are. A length L > 0 in return asks for the candidates in
+  // stretches of L (layout indices [first, last), in increasing order, covering the pass),
+  // each handed to stream_filled as soon as the host has written it; finish_stream then leaves
+  // the results where evaluate leaves them. 0 (the default): one evaluate call instead.
+  virtual long begin_stream(PassLayout* layout, const ZoneTable& zones, const EvalOptions& options) {
+    (void)layout, (void)zones, (void)options;
+    return 0;
+  }
+  virtual void stream_filled(long first, long last) { (void)first, (void)last; }
+  virtual void finish_stream() {}
   // Called once per simplification before the first evaluate, with the zone table the run
   // will use throughout (a device backend uploads it once instead of once per pass).
   virtual void start_run(const ZoneTable& zones) { (void)zones; }

@@ -2,7 +2,8 @@
 // candidates.cl, the math they call in collapse_math.h (the same functions the CPU backend
 // runs, so both give the same bits). This file: choosing a device, building the program once
 // per process, running a pass on the layout's own arrays (or, batched or in float, on device
-// buffers reused across passes), the rounds of zone tests, and the results.
+// buffers reused across passes), streaming a pass to a device with memory of its own as the
+// host gathers it, the rounds of zone tests, and the results.
 //
 // Any OpenCL error (no platform, no device, a failed build, out of resources, during set-up
 // or in the middle of a run) ends in the CPU backend with a one-line notice, never a crash.
@@ -42,6 +43,9 @@ constexpr int kGroup = 16;
 // Candidates per part of the host's copies, which run side by side.
 constexpr int kPartCandidates = 8192;
 constexpr size_t kMaxSize = static_cast<size_t>(1) << 31;  // int offsets on the device
+// Candidates per stretch of a streamed pass (a GPU's default): a first pass on the large part
+// is 16 stretches, enough for the device to start early and few enough launches to cost nothing.
+constexpr long kStreamCandidates = 16384;
 cl::NDRange global_for(int n) { return cl::NDRange((static_cast<size_t>(n) + kGroup - 1) / kGroup * kGroup); }
 
 std::string cl_error_text(const cl::Error& e) { return std::string(e.what()) + " (error " + std::to_string(e.err()) + ")"; }
@@ -120,6 +124,16 @@ size_t buffer_limit_from_env() {
   return (end && *end == 0 && v > 0) ? static_cast<size_t>(v) : SIZE_MAX;
 }
 
+// Candidates per stretch when the gather hands a pass over as it fills it (begin_stream):
+// FEAPREP_OPENCL_STREAM=N (0: never), else `dflt`.
+long stream_length_from_env(long dflt) {
+  const char* e = std::getenv("FEAPREP_OPENCL_STREAM");
+  if (!e || !*e) return dflt;
+  char* end = nullptr;
+  const long v = std::strtol(e, &end, 10);
+  return (end && *end == 0 && v >= 0) ? v : dflt;
+}
+
 // A device buffer that grows (by half again, up to the limit) and is otherwise reused from
 // pass to pass.
 struct Buffer {
@@ -183,6 +197,10 @@ class OpenClBackend final : public Backend {
     // GPU would allocate and fill a device copy of every wrapped array, every pass, where the
     // backend's own buffers are reused.
     unified_ = device.getInfo<CL_DEVICE_HOST_UNIFIED_MEMORY>() == CL_TRUE;
+    // Streaming pays where the device has cores of its own: it runs the first stretches while
+    // the host fills the next. A device in host memory (PoCL) runs on the host's own cores and
+    // reads the layout in place, with no copy to hide (docs/opencl.md).
+    stream_length_ = stream_length_from_env(unified_ ? 0 : kStreamCandidates);
     std::string options = "-cl-std=CL1.2";
     // PoCL's clang takes __builtin_prefetch (its OpenCL prefetch() does nothing); the zone
     // kernels fetch the zone table ahead with it, as the CPU backend does
@@ -228,14 +246,137 @@ class OpenClBackend final : public Backend {
         return;
       } catch (const cl::Error& e) {
         fall_back(cl_error_text(e));
-        // nothing queued may still write the layout's results once the CPU writes them
-        try {
-          queue_.finish();
-        } catch (const cl::Error&) {
-        }
+        drain_queue();
       }
     }
     cpu_->evaluate(layout, zones, options);
+  }
+
+  // Streaming (Backend::begin_stream), in double on the backend's own buffers: a pass that
+  // fits them in one batch, in more than one stretch. Each stretch is copied as it comes (the
+  // copies queued, not waited for) and its `whole` work-items launched at once; the split
+  // candidates follow in finish_stream, once all are there.
+  long begin_stream(PassLayout* layout, const ZoneTable& zones, const EvalOptions& options) override {
+    if (fallen_back() || !fp64_ || stream_length_ <= 0) return 0;
+    const PassLayout& L = *layout;
+    const long n = L.candidates();
+    if (n <= stream_length_) return 0;  // one stretch: nothing to overlap
+    const size_t ring_total = L.ring.size(), zone_total = static_cast<size_t>(L.zones());
+    split_.clear();
+    item_cand_.clear();
+    item_zone_.clear();
+    for (long c = 0; c < n; ++c) {
+      const int z0 = L.zone_begin[c], nz = L.zone_count(c);
+      if (nz <= kWholeZones) continue;
+      split_.push_back(static_cast<int>(c));
+      for (int z = z0; z < z0 + nz; z += chunk_) {
+        item_cand_.push_back(static_cast<int>(c));
+        item_zone_.push_back(z);
+      }
+    }
+    const size_t per_cand = FEAPREP_EDGES_TRIED * sizeof(double), items = item_cand_.size();
+    const bool fits = (n + 1) * per_cand <= limit_ && ring_total * sizeof(double) <= limit_ &&
+                      zone_total * sizeof(int) <= limit_ && items * sizeof(int) <= limit_ &&
+                      3 * n * sizeof(double) <= limit_ && ring_total < kMaxSize && zone_total < kMaxSize;
+    if (!fits) return 0;  // batches: evaluate
+    try {
+      b_cand_n_.fit<int>(ctx_, n, limit_);
+      b_cand_open_.fit<cl_uchar>(ctx_, n, limit_);
+      b_cand_allowed_.fit<cl_uint>(ctx_, n, limit_);
+      b_cand_ring_.fit<int>(ctx_, n, limit_);
+      b_cand_zone_.fit<int>(ctx_, n + 1, limit_);
+      b_pos_.fit<double>(ctx_, 3 * n, limit_);
+      b_ring_.fit<double>(ctx_, ring_total, limit_);
+      b_zone_id_.fit<int>(ctx_, zone_total, limit_);
+      b_zone_hint_.fit<cl_char>(ctx_, zone_total, limit_);
+      b_split_.fit<int>(ctx_, split_.size(), limit_);
+      b_item_cand_.fit<int>(ctx_, items, limit_);
+      b_item_zone_.fit<int>(ctx_, items, limit_);
+      b_n_edges_.fit<int>(ctx_, n, limit_);
+      b_slot_.fit<int>(ctx_, FEAPREP_EDGES_TRIED * n, limit_);
+      b_dvol_.fit<double>(ctx_, FEAPREP_EDGES_TRIED * n, limit_);
+      b_zones_ok_.fit<cl_uchar>(ctx_, FEAPREP_EDGES_TRIED * n, limit_);
+      b_chosen_.fit<int>(ctx_, n, limit_);
+      b_zone_face_.fit<int>(ctx_, zone_total, limit_);
+      b_fail_.fit<int>(ctx_, n, limit_);
+      set_args(whole_, static_cast<int>(n), kWholeZones, b_cand_n_, b_cand_open_, b_cand_allowed_, b_cand_ring_,
+               b_cand_zone_, b_pos_, b_ring_, options.cos_max_flip, options.min_area_ratio, b_zone_id_, b_zone_hint_,
+               sphere_, b_n_edges_, b_slot_, b_dvol_, b_zones_ok_, b_chosen_, b_zone_face_);
+    } catch (const cl::Error& e) {
+      fall_back(cl_error_text(e));
+      return 0;  // evaluate, on the CPU
+    }
+    stream_layout_ = layout;
+    stream_zones_ = zones;
+    stream_options_ = options;
+    return stream_length_;
+  }
+
+  void stream_filled(long g0, long g1) override {
+    if (fallen_back()) return;
+    const PassLayout& L = *stream_layout_;
+    try {
+      // non-blocking: the host writes none of these again this pass
+      auto put = [&](Buffer& b, const auto* host, size_t first, size_t count) {
+        using T = std::remove_cv_t<std::remove_pointer_t<decltype(host)>>;
+        if (count > 0) queue_.enqueueWriteBuffer(b.buf, CL_FALSE, first * sizeof(T), count * sizeof(T), host + first);
+      };
+      const size_t a = g0, k = g1 - g0;
+      put(b_cand_n_, L.valence.data(), a, k);
+      put(b_cand_open_, L.open.data(), a, k);
+      put(b_cand_allowed_, L.allowed.data(), a, k);
+      put(b_cand_ring_, L.ring_begin.data(), a, k);
+      put(b_cand_zone_, L.zone_begin.data(), a, k + 1);  // (the last one's end too)
+      put(b_pos_, L.position.data(), 3 * a, 3 * k);
+      const size_t r0 = L.ring_begin[g0], r1 = g1 < L.candidates() ? L.ring_begin[g1] : L.ring.size();
+      put(b_ring_, L.ring.data(), r0, r1 - r0);
+      const size_t z0 = L.zone_begin[g0], z1 = L.zone_begin[g1];
+      put(b_zone_id_, L.zone_id.data(), z0, z1 - z0);
+      put(b_zone_hint_, L.zone_hint.data(), z0, z1 - z0);
+      // the stretch's work-items: global ids g0 .. g1-1 (those past g1 return at once)
+      whole_.setArg(0, static_cast<int>(g1));
+      queue_.enqueueNDRangeKernel(whole_, cl::NDRange(a), global_for(static_cast<int>(k)), cl::NDRange(kGroup));
+      queue_.flush();  // start now, not at the next wait
+    } catch (const cl::Error& e) {
+      fall_back(cl_error_text(e));
+    }
+  }
+
+  void finish_stream() override {
+    PassLayout& L = *stream_layout_;
+    if (!fallen_back()) {
+      try {
+        const long n = L.candidates();
+        const size_t zone_total = static_cast<size_t>(L.zones());
+        auto put = [&](Buffer& b, const std::vector<int>& host) {
+          if (!host.empty()) queue_.enqueueWriteBuffer(b.buf, CL_FALSE, 0, host.size() * sizeof(int), host.data());
+        };
+        put(b_split_, split_);
+        put(b_item_cand_, item_cand_);
+        put(b_item_zone_, item_zone_);
+        const PassBuffers b{b_cand_n_.buf,  b_cand_open_.buf, b_cand_allowed_.buf, b_cand_ring_.buf,
+                            b_cand_zone_.buf, b_pos_.buf,     b_ring_.buf,         b_zone_id_.buf,
+                            b_zone_hint_.buf, b_n_edges_.buf, b_slot_.buf,         b_dvol_.buf,
+                            b_zones_ok_.buf,  b_chosen_.buf,  b_zone_face_.buf};
+        launch_split<double>(b, split_.size(), item_cand_.size(), stream_options_);
+        auto get = [&](Buffer& from, auto* host, size_t count) {
+          using T = std::remove_pointer_t<decltype(host)>;
+          if (count > 0) queue_.enqueueReadBuffer(from.buf, CL_FALSE, 0, count * sizeof(T), host);
+        };
+        get(b_n_edges_, L.n_edges.data(), n);
+        get(b_slot_, L.slot.data(), FEAPREP_EDGES_TRIED * n);
+        get(b_dvol_, L.dvol.data(), FEAPREP_EDGES_TRIED * n);
+        get(b_zones_ok_, L.zones_ok.data(), FEAPREP_EDGES_TRIED * n);
+        get(b_chosen_, L.chosen.data(), n);
+        get(b_zone_face_, L.zone_face.data(), zone_total);
+        queue_.finish();
+        return;
+      } catch (const cl::Error& e) {
+        fall_back(cl_error_text(e));
+      }
+    }
+    drain_queue();
+    cpu_->evaluate(&L, stream_zones_, stream_options_);
   }
 
   std::string name() const override { return "opencl"; }
@@ -245,6 +386,14 @@ class OpenClBackend final : public Backend {
 
  private:
   bool fallen_back() const { return !notice_.empty(); }
+  // After a failure: nothing queued may still write the layout's results once the CPU writes
+  // them. (Errors here change nothing: the CPU backend takes over anyway.)
+  void drain_queue() {
+    try {
+      queue_.finish();
+    } catch (const cl::Error&) {
+    }
+  }
   void fall_back(const std::string& why) {
     notice_ = "OpenCL failed on " + name_ + " (" + why + "); the CPU backend takes over";
   }
@@ -440,20 +589,9 @@ class OpenClBackend final : public Backend {
              cos_max, min_area, c_zone_id, c_zone_hint, sphere_.buf, r_n_edges, r_slot, r_dvol, r_zones_ok, r_chosen,
              r_zone_face);
     launch(whole_, static_cast<int>(n));
-    if (n_split > 0) {
-      set_args(edges_, static_cast<int>(n_split), b_split_.buf, c_n, c_open, c_allowed, c_ring, c_pos, c_ring_all,
-               cos_max, min_area, r_n_edges, r_slot, r_dvol, r_zones_ok, r_chosen, b_fail_.buf);
-      launch(edges_, static_cast<int>(n_split));
-      for (int round = 0; round < FEAPREP_EDGES_TRIED; ++round) {
-        set_args(zones_, static_cast<int>(n_items), round, chunk_, b_item_cand_.buf, b_item_zone_.buf, c_n, c_open,
-                 c_ring, c_zone, c_ring_all, r_n_edges, r_chosen, r_slot, c_zone_id, c_zone_hint, sphere_.buf,
-                 r_zone_face, b_fail_.buf);
-        launch(zones_, static_cast<int>(n_items));
-        set_args(conclude_, static_cast<int>(n_split), round, b_split_.buf, r_n_edges, r_zones_ok, r_chosen,
-                 b_fail_.buf);
-        launch(conclude_, static_cast<int>(n_split));
-      }
-    }
+    const PassBuffers bufs{c_n,         c_open,  c_allowed, c_ring,     c_zone,   c_pos,   c_ring_all, c_zone_id,
+                           c_zone_hint, r_n_edges, r_slot,  r_dvol,     r_zones_ok, r_chosen, r_zone_face};
+    launch_split<T>(bufs, n_split, n_items, options);
 
     // 3. the results
     if (in_place) {
@@ -517,6 +655,32 @@ class OpenClBackend final : public Backend {
     queue_.finish();
   }
 
+  // The buffers of a pass the kernels read and write.
+  struct PassBuffers {
+    cl::Buffer c_n, c_open, c_allowed, c_ring, c_zone, c_pos, c_ring_all, c_zone_id, c_zone_hint;
+    cl::Buffer r_n_edges, r_slot, r_dvol, r_zones_ok, r_chosen, r_zone_face;
+  };
+
+  // The split candidates (paper 5.5): edges ranked, then rounds of zone chunks and conclude.
+  // Their work lists are in b_split_, b_item_cand_ and b_item_zone_.
+  template <class T>
+  void launch_split(const PassBuffers& b, size_t n_split, size_t n_items, const EvalOptions& options) {
+    if (n_split == 0) return;
+    const T cos_max = static_cast<T>(options.cos_max_flip), min_area = static_cast<T>(options.min_area_ratio);
+    set_args(edges_, static_cast<int>(n_split), b_split_.buf, b.c_n, b.c_open, b.c_allowed, b.c_ring, b.c_pos,
+             b.c_ring_all, cos_max, min_area, b.r_n_edges, b.r_slot, b.r_dvol, b.r_zones_ok, b.r_chosen, b_fail_.buf);
+    launch(edges_, static_cast<int>(n_split));
+    for (int round = 0; round < FEAPREP_EDGES_TRIED; ++round) {
+      set_args(zones_, static_cast<int>(n_items), round, chunk_, b_item_cand_.buf, b_item_zone_.buf, b.c_n, b.c_open,
+               b.c_ring, b.c_zone, b.c_ring_all, b.r_n_edges, b.r_chosen, b.r_slot, b.c_zone_id, b.c_zone_hint,
+               sphere_.buf, b.r_zone_face, b_fail_.buf);
+      launch(zones_, static_cast<int>(n_items));
+      set_args(conclude_, static_cast<int>(n_split), round, b_split_.buf, b.r_n_edges, b.r_zones_ok, b.r_chosen,
+               b_fail_.buf);
+      launch(conclude_, static_cast<int>(n_split));
+    }
+  }
+
   // Kernel arguments in order: Buffers by their cl::Buffer, scalars as they are.
   static void set_arg(cl::Kernel& k, int at, const Buffer& b) { k.setArg(at, b.buf); }
   static void set_arg(cl::Kernel& k, int at, const cl::Buffer& b) { k.setArg(at, b); }
@@ -538,6 +702,12 @@ class OpenClBackend final : public Backend {
   bool unified_ = false;  // the device works in host memory (CL_DEVICE_HOST_UNIFIED_MEMORY)
   int threads_ = 1;  // host threads for laying out and reading back
   size_t limit_ = SIZE_MAX;  // largest buffer (buffer_limit_from_env)
+  long stream_length_ = 0;    // candidates per stretch of a streamed pass (0: never)
+  // the pass being streamed, and its split candidates' work lists
+  PassLayout* stream_layout_ = nullptr;
+  ZoneTable stream_zones_;
+  EvalOptions stream_options_;
+  std::vector<int> split_, item_cand_, item_zone_;
   cl::Context ctx_;
   cl::CommandQueue queue_;
   cl::Kernel whole_, edges_, zones_, conclude_;

@@ -14,7 +14,8 @@ namespace feaprep {
 
 void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vector<int>& chosen,
                        const std::vector<std::uint32_t>& allowed, int threads,
-                       kernels::HostArray<Mesh::HalfedgeHandle>* ring_scratch, PassCandidates* out) {
+                       kernels::HostArray<Mesh::HalfedgeHandle>* ring_scratch, PassCandidates* out,
+                       GatherStream* stream) {
   const Mesh& m = s.mesh;
   const long count = static_cast<long>(chosen.size());
   // small chunks: late passes have few candidates with thousands of zones each
@@ -102,9 +103,10 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vec
     L.zone_begin[count] = zone_at;
   }
 
-  // (3) fill
+  // (3) fill: in candidate order (the mesh read in vertex order), or, streamed, in stretches of
+  // layout order handed to the device one by one (each row is in candidate order)
   const int threads_3 = count >= kParallelCandidates || zone_total >= kParallelZones ? threads : 1;
-  parallel_for(count, threads_3, chunk, [&](long i) {
+  auto fill = [&](long i) {
     const Candidate& c = out->list[i];
     const long g = c.at;
     const Mesh::HalfedgeHandle* h = &rings[i * FEAPREP_MAX_VALENCE];
@@ -130,7 +132,17 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vec
         L.zone_hint[z++] = static_cast<std::int8_t>(k);
       }
     }
-  });
+  };
+  const long stretch = stream ? stream->begin() : 0;
+  if (stretch <= 0) {
+    parallel_for(count, threads_3, chunk, fill);
+    return;
+  }
+  for (long g0 = 0; g0 < count; g0 += stretch) {
+    const long g1 = std::min(count, g0 + stretch);
+    parallel_for(g1 - g0, threads_3, std::max(1L, chunk / 4), [&](long k) { fill(at_layout[g0 + k]); });
+    stream->filled(g0, g1);
+  }
 }
 
 }  // namespace feaprep

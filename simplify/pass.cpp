@@ -388,13 +388,31 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
     st->zones.index_by_face(static_cast<long>(m.n_faces()), st->threads);
   }
   PassCandidates& pc = st->candidates;
-  gather_candidates(s, st->zones, chosen, survey.allowed, st->threads, &st->ring_scratch, &pc);
+  const kernels::ZoneTable& table = st->table;
+  // A backend may take the candidates stretch by stretch as they are written, and start on
+  // them meanwhile (Backend::begin_stream); the gather's time then includes handing them over,
+  // and the kernels' time is the wait for the rest.
+  struct ToBackend final : GatherStream {
+    kernels::Backend* backend;
+    kernels::PassLayout* layout;
+    const kernels::ZoneTable* table;
+    const kernels::EvalOptions* eval;
+    long stretch = 0;
+    long begin() override { return stretch = backend->begin_stream(layout, *table, *eval); }
+    void filled(long g0, long g1) override { backend->stream_filled(g0, g1); }
+  } to_backend;
+  to_backend.backend = backend;
+  to_backend.layout = &pc.layout;
+  to_backend.table = &table;
+  to_backend.eval = &st->eval;
+  gather_candidates(s, st->zones, chosen, survey.allowed, st->threads, &st->ring_scratch, &pc, &to_backend);
   res.t_gather = seconds_since(t0);
 
   // 3. kernels
   t0 = Clock::now();
-  const kernels::ZoneTable& table = st->table;
-  backend->evaluate(&pc.layout, table, st->eval);
+  res.streamed = to_backend.stretch > 0;
+  if (res.streamed) backend->finish_stream();
+  else backend->evaluate(&pc.layout, table, st->eval);
   res.t_kernels = seconds_since(t0);
 
   // 4. CPU tests and apply (apply_candidates). Large passes are applied in slabs of the surface

@@ -24,6 +24,7 @@ struct PassResult {
   long rejected_kernel = 0, rejected_volume = 0, rejected_topology = 0, rejected_intersection = 0;
   double t_select = 0, t_gather = 0, t_kernels = 0, t_apply = 0, t_general = 0;
   bool compacted = false;  // the mesh was compacted at the start (its time is in t_select)
+  bool streamed = false;   // the backend took the candidates stretch by stretch (begin_stream)
   double t_compact = 0;
   bool target_reached = false;
   long removed() const { return half_edge + general; }
@@ -116,9 +117,20 @@ std::vector<int> greedy_independent_set(const Mesh& m, const std::vector<double>
 
 // batch.cpp: rings and zones of the chosen vertices, packed into rows of equal valence.
 // ring_scratch: kept by the caller across passes (grown as needed, never shrunk).
+// A device may start on the first candidates while the host fills the rest (issue 6): when
+// `stream` is given, gather calls stream->begin() once the layout is sized and its offsets are
+// written; a length L > 0 in return has the layout filled in stretches of L candidates (layout
+// indices [g0, g1), in increasing order, covering all), each handed to stream->filled(g0, g1)
+// as soon as it is written. The layout's contents are the same either way.
+struct GatherStream {
+  virtual ~GatherStream() = default;
+  virtual long begin() = 0;
+  virtual void filled(long g0, long g1) = 0;
+};
 void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vector<int>& chosen,
                        const std::vector<std::uint32_t>& allowed, int threads,
-                       kernels::HostArray<Mesh::HalfedgeHandle>* ring_scratch, PassCandidates* out);
+                       kernels::HostArray<Mesh::HalfedgeHandle>* ring_scratch, PassCandidates* out,
+                       GatherStream* stream = nullptr);
 
 // apply_collapse.cpp: collapse v into u_j; reassign its zones to the faces given by
 // zone_slot (ring slots); register the changed faces in the grid.

@@ -183,9 +183,10 @@ SimplifySummary simplify(Surface* s, const std::vector<double>& radii, const Sim
     sum.t_apply += r.t_apply;
     sum.t_general += r.t_general;
     sum.compactions += r.compacted ? 1 : 0;
+    sum.passes_streamed += r.streamed ? 1 : 0;
     sum.t_compact += r.t_compact;
     sum.pass_log.push_back({r.candidates, r.removed(), st.live_faces, r.compacted, r.t_select, r.t_gather, r.t_kernels,
-                            r.t_apply + r.t_general});
+                            r.t_apply + r.t_general, r.streamed});
     if (r.target_reached || (options.target_faces > 0 && st.live_faces <= options.target_faces)) {
       sum.termination = Termination::TargetReached;
       break;
@@ -234,7 +235,8 @@ std::string SimplifySummary::full() const {
     << "  faces     " << faces_in << " -> " << faces_out << "\n"
     << "  vertices  " << vertices_in << " -> " << vertices_out << "\n"
     << "  passes    " << passes << " (" << to_string(termination) << "; mesh compacted " << compactions
-    << (compactions == 1 ? " time, " : " times, ") << t_compact << " s)\n"
+    << (compactions == 1 ? " time, " : " times, ") << t_compact << " s"
+    << (passes_streamed > 0 ? "; kernels streamed in " + std::to_string(passes_streamed) : std::string()) << ")\n"
     << "  removed   " << half_edge_removals << " by half-edge collapse, " << general_removals
     << " by general removal\n"
     << "  refused   " << rejected_kernel << " kernel (flip/zone), " << rejected_volume << " volume, "

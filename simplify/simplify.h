@@ -70,6 +70,7 @@ struct PassRecord {
   long candidates = 0, removed = 0, faces_after = 0;
   bool compacted = false;  // the pass began by compacting the mesh (SimplifyOptions::compact_below)
   double t_select = 0, t_gather = 0, t_kernels = 0, t_apply = 0;
+  bool streamed = false;  // the kernels began while the host gathered (Backend::begin_stream)
 };
 
 struct SimplifySummary {
@@ -79,6 +80,7 @@ struct SimplifySummary {
   int threads_requested = 0, threads_used = -1;
   int passes = 0;
   int compactions = 0;     // times the mesh was compacted between passes (compact_below)
+  int passes_streamed = 0; // passes whose kernels began while the host gathered (OpenCL on a GPU)
   double t_compact = 0;    // their time (part of t_select)
   long faces_in = -1, faces_out = -1, vertices_in = -1, vertices_out = -1;
   long half_edge_removals = 0;  // vertices removed by half-edge collapse

@@ -1,6 +1,6 @@
 // cli_opencl_test: `feaprep simplify --backend opencl|auto` and `feaprep devices` as a user runs
 // them (issue 6): the OpenCL mesh is the CPU mesh byte for byte, a pass cut into batches for a
-// small device too, and every way OpenCL can be missing or fail ends in the CPU backend with a
+// small device too, and passes streamed to the device as the host gathers them, and every way OpenCL can be missing or fail ends in the CPU backend with a
 // one-line notice, the same mesh and exit 0: no ICD at all, a device number that is not there,
 // a kernel build that fails (a bad build option), a device whose memory runs out mid-run.
 #include <gtest/gtest.h>
@@ -71,6 +71,33 @@ TEST(CliOpenCl, BatchesForASmallDeviceGiveTheSameMesh) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err, "");
   EXPECT_TRUE(slurp(d / "cl.off") == reference);
+}
+
+TEST(CliOpenCl, StreamedPassesGiveTheSameMesh) {
+  FEAPREP_NEED_OPENCL(FEAPREP_EXE);
+  ScratchDir d;
+  const std::string reference = cpu_mesh(d);
+  // stretches of 400 candidates: fandisk's first passes (1,622, 1,290, 959, 683 and 530
+  // candidates) are handed to the device in 5, 4, 3, 2 and 2 stretches as the host fills them,
+  // through the backend's own buffers (PoCL works in place unless asked to stream)
+  const RunResult r = simplify(d, "cl.off", "--backend opencl", "FEAPREP_OPENCL_STREAM=400");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["backend"], "opencl");
+  EXPECT_EQ(j["passes_streamed"].get<int>(), 5);
+  EXPECT_TRUE(slurp(d / "cl.off") == reference) << "streamed passes differ from cpu";
+  // a pass that does not fit the device's buffers in one batch is not streamed: batches instead
+  const RunResult small =
+      simplify(d, "cl.off", "--backend opencl", "FEAPREP_OPENCL_STREAM=400 FEAPREP_OPENCL_MAX_BUFFER_BYTES=210000");
+  ASSERT_EQ(small.exit_code, 0) << small.err;
+  EXPECT_EQ(small.err, "");
+  EXPECT_LT(nlohmann::json::parse(small.out)["passes_streamed"].get<int>(), 5);
+  EXPECT_TRUE(slurp(d / "cl.off") == reference) << "batches with streaming asked for differ from cpu";
+  // streaming off (the default on PoCL)
+  const RunResult off = simplify(d, "cl.off", "--backend opencl");
+  ASSERT_EQ(off.exit_code, 0) << off.err;
+  EXPECT_EQ(nlohmann::json::parse(off.out)["passes_streamed"].get<int>(), 0);
 }
 
 // A fallback: exit 0, one notice line on stderr containing `what`, and the CPU mesh.

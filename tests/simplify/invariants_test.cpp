@@ -177,9 +177,9 @@ TEST_P(Invariants, HoldOnPart) {
   }
 }
 
-// The OpenCL backend (issue 6): in double it gives the CPU backend's mesh byte for byte; the
-// float build may choose differently (every verdict confirmed in double on the host) but keeps
-// every invariant.
+// The OpenCL backend (issue 6): in double it gives the CPU backend's mesh byte for byte, in place
+// and streamed; the float build may choose differently (every verdict confirmed in double on the
+// host) but keeps every invariant.
 TEST_P(Invariants, HoldWithOpenClInDoubleAndFloat) {
   FEAPREP_NEED_OPENCL(FEAPREP_EXE);
   prepare();
@@ -190,20 +190,34 @@ TEST_P(Invariants, HoldWithOpenClInDoubleAndFloat) {
   const std::string simplify = quote(FEAPREP_EXE) + " simplify " + quote(in) + " " + zone_args + " --volume-tol " +
                                c.volume + " --json ";
   std::map<std::string, std::string> mesh;
-  for (const char* backend : {"cpu", "opencl --opencl-precision double", "opencl --opencl-precision float"}) {
+  // "streamed": double, on the backend's own buffers, each pass of more than 1,000 candidates
+  // handed to the device in stretches as the host gathers it (a GPU's way; PoCL works in place)
+  const char* kStreamed = "opencl --opencl-precision double streamed";
+  for (const char* backend : {"cpu", "opencl --opencl-precision double", kStreamed, "opencl --opencl-precision float"}) {
     const std::string out = dir / ("out" + std::to_string(mesh.size()) + ".off");
-    const RunResult r = run(simplify + "--backend " + backend + " " + quote(out));
+    const bool streamed = std::string(backend) == kStreamed;
+    const std::string args = streamed ? "opencl --opencl-precision double" : backend;
+    const RunResult r =
+        run((streamed ? "FEAPREP_OPENCL_STREAM=1000 " : "") + simplify + "--backend " + args + " " + quote(out));
     ASSERT_EQ(r.exit_code, 0) << backend << ": " << r.err;
     EXPECT_EQ(r.err, "") << backend << ": no fallback notice expected";
     const auto summary = nlohmann::json::parse(r.out);
     if (std::string(backend) != "cpu") {
       EXPECT_EQ(summary["backend"], "opencl");
       EXPECT_EQ(summary["backend_notice"], "");
+      // a part of 10,000 faces or more has a first pass of more than 1,000 candidates
+      const int n_streamed = summary["passes_streamed"].get<int>();
+      if (!streamed) {
+        EXPECT_EQ(n_streamed, 0);
+      } else if (summary["faces_in"].get<long>() >= 10000) {
+        EXPECT_GT(n_streamed, 0);
+      }
     }
     if (std::string(backend).find("float") != std::string::npos) expect_invariants(in, out, check_zone, c.volume, summary);
     mesh[backend] = slurp(out);
   }
   EXPECT_TRUE(mesh["cpu"] == mesh["opencl --opencl-precision double"]) << "OpenCL (double) differs from the CPU";
+  EXPECT_TRUE(mesh["cpu"] == mesh[kStreamed]) << "OpenCL (double, streamed) differs from the CPU";
 }
 
 std::vector<PartCase> parts() {
