@@ -1,8 +1,11 @@
 // batch_test: the pass layout that gather_candidates fills (simplify/batch.cpp,
 // kernels/layout.h), checked field by field against the mesh it was gathered from, and the CPU
-// backend's results on it against evaluate_candidate called candidate by candidate.
+// backend's results on it against evaluate_candidate called candidate by candidate; and the
+// same layout when the gather hands it over in stretches (a device streaming it, issue 6).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <numeric>
@@ -123,6 +126,100 @@ TEST(Batch, GatherLaysOutEveryCandidateOnceRowByRowWithItsRingAndZones) {
       }
     }
     EXPECT_GT(chosen_count, 0);
+  }
+}
+
+// A recording stream: asks for stretches of `length` and, at each handover, checks that the
+// stretch is written (against a reference gather) and that the next one is not yet.
+struct Recorder final : GatherStream {
+  long length = 0;
+  const kernels::PassLayout* layout = nullptr;
+  const kernels::PassLayout* reference = nullptr;
+  std::vector<std::pair<long, long>> stretches;
+  long begin() override { return length; }
+  void filled(long g0, long g1) override {
+    stretches.emplace_back(g0, g1);
+    for (long g = g0; g < g1; ++g)
+      for (int d = 0; d < 3; ++d) EXPECT_EQ(layout->position[3 * g + d], reference->position[3 * g + d]) << g;
+    if (g1 < layout->candidates()) {
+      EXPECT_TRUE(std::isnan(layout->position[3 * g1])) << "the stretch at " << g1 << " written early";
+    }
+  }
+};
+
+TEST(Batch, AStreamedGatherHandsOverEachStretchOnceWrittenAndLaysOutTheSame) {
+  Surface s;
+  const std::string path = (std::filesystem::temp_directory_path() / "feaprep_batch_stream.off").string();
+  test::wavy_box(10, 8, 6, 12, [](double x, double y) { return 0.05 * std::sin(3 * x) * std::cos(2 * y); })
+      .write_off(path);
+  build_surface(read_soup(path), &s);
+  std::filesystem::remove(path);
+  const Mesh& m = s.mesh;
+  ErrorZones zones;
+  zones.init(s, std::vector<double>(m.n_vertices(), 0.2), 1);
+  for (auto v : m.vertices())
+    if (v.idx() % 2 == 0) zones.face[v.idx()] = m.face_handle(m.halfedge_handle(v)).idx();
+  zones.index_by_face(static_cast<long>(m.n_faces()), 1);
+  std::vector<double> curvature(m.n_vertices(), 0.0);
+  std::vector<int> eligible(m.n_vertices());
+  std::iota(eligible.begin(), eligible.end(), 0);
+  std::vector<std::uint8_t> blocked;
+  const std::vector<int> chosen = greedy_independent_set(m, curvature, eligible, &blocked, 1);
+  const std::vector<std::uint32_t> allowed(m.n_vertices(), 0xffffffffu);
+  const long count = static_cast<long>(chosen.size());
+  ASSERT_GT(count, 100);
+
+  kernels::HostArray<Mesh::HalfedgeHandle> scratch;
+  PassCandidates ref;
+  gather_candidates(s, zones, chosen, allowed, 1, &scratch, &ref);
+  const kernels::PassLayout& R = ref.layout;
+  for (int threads : {1, 2}) {
+    for (long length : {37L, 0L}) {
+      PassCandidates pc;
+      gather_candidates(s, zones, chosen, allowed, threads, &scratch, &pc);  // sizes the arrays
+      kernels::PassLayout& L = pc.layout;
+      std::fill(L.position.data(), L.position.data() + L.position.size(), NAN);  // not yet written
+      Recorder rec;
+      rec.length = length;
+      rec.layout = &L;
+      rec.reference = &R;
+      gather_candidates(s, zones, chosen, allowed, threads, &scratch, &pc, &rec);
+      // stretches of `length`, in order, covering every candidate once; none when 0 is asked
+      if (length == 0) {
+        EXPECT_TRUE(rec.stretches.empty());
+      } else {
+        ASSERT_EQ(static_cast<long>(rec.stretches.size()), (count + length - 1) / length);
+        long next = 0;
+        for (const auto& [g0, g1] : rec.stretches) {
+          EXPECT_EQ(g0, next);
+          EXPECT_EQ(g1, std::min(count, g0 + length));
+          next = g1;
+        }
+        EXPECT_EQ(next, count);
+      }
+      // the same layout as the plain gather's, field by field
+      ASSERT_EQ(L.candidates(), R.candidates());
+      ASSERT_EQ(L.zones(), R.zones());
+      ASSERT_EQ(L.ring.size(), R.ring.size());
+      for (long g = 0; g < count; ++g) {
+        EXPECT_EQ(L.valence[g], R.valence[g]);
+        EXPECT_EQ(L.ring_begin[g], R.ring_begin[g]);
+        EXPECT_EQ(L.zone_begin[g], R.zone_begin[g]);
+        EXPECT_EQ(L.open[g], R.open[g]);
+        EXPECT_EQ(L.allowed[g], R.allowed[g]);
+        for (int d = 0; d < 3; ++d) EXPECT_EQ(L.position[3 * g + d], R.position[3 * g + d]);
+      }
+      for (size_t k = 0; k < R.ring.size(); ++k) EXPECT_EQ(L.ring[k], R.ring[k]);
+      for (long z = 0; z < R.zones(); ++z) {
+        EXPECT_EQ(L.zone_id[z], R.zone_id[z]);
+        EXPECT_EQ(L.zone_hint[z], R.zone_hint[z]);
+      }
+      for (long i = 0; i < count; ++i) {
+        EXPECT_EQ(pc.list[i].at, ref.list[i].at);
+        for (int k = 0; k < pc.list[i].n; ++k)
+          EXPECT_EQ(pc.ring_he[pc.list[i].he_begin + k], ref.ring_he[ref.list[i].he_begin + k]);
+      }
+    }
   }
 }
 
