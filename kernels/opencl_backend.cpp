@@ -274,11 +274,8 @@ class OpenClBackend final : public Backend {
         item_zone_.push_back(z);
       }
     }
-    const size_t per_cand = FEAPREP_EDGES_TRIED * sizeof(double), items = item_cand_.size();
-    const bool fits = (n + 1) * per_cand <= limit_ && ring_total * sizeof(double) <= limit_ &&
-                      zone_total * sizeof(int) <= limit_ && items * sizeof(int) <= limit_ &&
-                      3 * n * sizeof(double) <= limit_ && ring_total < kMaxSize && zone_total < kMaxSize;
-    if (!fits) return 0;  // batches: evaluate
+    const size_t items = item_cand_.size();
+    if (!fits_buffers(n, ring_total, zone_total, items, sizeof(double))) return 0;  // batches: evaluate
     try {
       b_cand_n_.fit<int>(ctx_, n, limit_);
       b_cand_open_.fit<cl_uchar>(ctx_, n, limit_);
@@ -386,6 +383,13 @@ class OpenClBackend final : public Backend {
 
  private:
   bool fallen_back() const { return !notice_.empty(); }
+  // Do the buffers of one batch fit the device: n candidates, ring_values reals of rings,
+  // `zones` zones, `items` split work-items, reals of real_bytes each?
+  bool fits_buffers(size_t n, size_t ring_values, size_t zones, size_t items, size_t real_bytes) const {
+    const size_t per_cand = FEAPREP_EDGES_TRIED * std::max(real_bytes, sizeof(int));
+    return (n + 1) * per_cand <= limit_ && ring_values * real_bytes <= limit_ && zones * sizeof(int) <= limit_ &&
+           items * sizeof(int) <= limit_ && 3 * n * real_bytes <= limit_ && ring_values < kMaxSize && zones < kMaxSize;
+  }
   // After a failure: nothing queued may still write the layout's results once the CPU writes
   // them. (Errors here change nothing: the CPU backend takes over anyway.)
   void drain_queue() {
@@ -437,14 +441,10 @@ class OpenClBackend final : public Backend {
     size_t p0 = 0;
     while (p0 < parts.size()) {
       size_t n = 0, ring = 0, zone = 0, split = 0, item = 0, p1 = p0;
-      const size_t per_cand = FEAPREP_EDGES_TRIED * std::max(sizeof(T), sizeof(int));
       for (; p1 < parts.size(); ++p1) {
         Part& q = parts[p1];
         const size_t k = q.c1 - q.c0;
-        const bool fits = (n + k + 1) * per_cand <= limit_ && (ring + q.n_ring) * sizeof(T) <= limit_ &&
-                          (zone + q.n_zone) * sizeof(int) <= limit_ && (item + q.n_item) * sizeof(int) <= limit_ &&
-                          3 * (n + k) * sizeof(T) <= limit_ && ring + q.n_ring < kMaxSize && zone + q.n_zone < kMaxSize;
-        if (!fits) break;
+        if (!fits_buffers(n + k, ring + q.n_ring, zone + q.n_zone, item + q.n_item, sizeof(T))) break;
         q.cand = n;
         q.ring = ring;
         q.zone = zone;

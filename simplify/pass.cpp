@@ -393,18 +393,16 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
   // them meanwhile (Backend::begin_stream); the gather's time then includes handing them over,
   // and the kernels' time is the wait for the rest.
   struct ToBackend final : GatherStream {
+    ToBackend(kernels::Backend* b, kernels::PassLayout* l, const kernels::ZoneTable& t, const kernels::EvalOptions& e)
+        : backend(b), layout(l), table(t), eval(e) {}
     kernels::Backend* backend;
     kernels::PassLayout* layout;
-    const kernels::ZoneTable* table;
-    const kernels::EvalOptions* eval;
+    const kernels::ZoneTable& table;
+    const kernels::EvalOptions& eval;
     long stretch = 0;
-    long begin() override { return stretch = backend->begin_stream(layout, *table, *eval); }
+    long begin() override { return stretch = backend->begin_stream(layout, table, eval); }
     void filled(long g0, long g1) override { backend->stream_filled(g0, g1); }
-  } to_backend;
-  to_backend.backend = backend;
-  to_backend.layout = &pc.layout;
-  to_backend.table = &table;
-  to_backend.eval = &st->eval;
+  } to_backend(backend, &pc.layout, table, st->eval);
   gather_candidates(s, st->zones, chosen, survey.allowed, st->threads, &st->ring_scratch, &pc, &to_backend);
   res.t_gather = seconds_since(t0);
 

@@ -20,28 +20,43 @@ namespace {
 
 bool page_aligned(const void* p) { return reinterpret_cast<std::uintptr_t>(p) % 4096 == 0; }
 
-TEST(Batch, GatherLaysOutEveryCandidateOnceRowByRowWithItsRingAndZones) {
+// A pass to gather: a bumpy box, zones on it, candidates.
+struct GatherCase {
   Surface s;
+  ErrorZones zones;
+  std::vector<int> chosen;
+  std::vector<std::uint32_t> allowed;
+};
+// zones: one per vertex, every `every`-th one active on a face of its vertex; candidates: a
+// greedy independent set, every edge allowed
+void make_case(int every, GatherCase* c) {
   const std::string path = (std::filesystem::temp_directory_path() / "feaprep_batch_box.off").string();
   // bumps give the rings several valences, so the layout has several rows
   test::wavy_box(10, 8, 6, 12, [](double x, double y) { return 0.05 * std::sin(3 * x) * std::cos(2 * y); })
       .write_off(path);
-  build_surface(read_soup(path), &s);
+  build_surface(read_soup(path), &c->s);
   std::filesystem::remove(path);
-  const Mesh& m = s.mesh;
-  // zones: one per vertex; every third one active on a face of its vertex
-  ErrorZones zones;
-  zones.init(s, std::vector<double>(m.n_vertices(), 0.2), 1);
+  const Mesh& m = c->s.mesh;
+  c->zones.init(c->s, std::vector<double>(m.n_vertices(), 0.2), 1);
   for (auto v : m.vertices())
-    if (v.idx() % 3 == 0) zones.face[v.idx()] = m.face_handle(m.halfedge_handle(v)).idx();
-  zones.index_by_face(static_cast<long>(m.n_faces()), 1);
-  // candidates: a greedy independent set, every edge allowed
+    if (v.idx() % every == 0) c->zones.face[v.idx()] = m.face_handle(m.halfedge_handle(v)).idx();
+  c->zones.index_by_face(static_cast<long>(m.n_faces()), 1);
   std::vector<double> curvature(m.n_vertices(), 0.0);
   std::vector<int> eligible(m.n_vertices());
   std::iota(eligible.begin(), eligible.end(), 0);
   std::vector<std::uint8_t> blocked;
-  const std::vector<int> chosen = greedy_independent_set(m, curvature, eligible, &blocked, 1);
-  const std::vector<std::uint32_t> allowed(m.n_vertices(), 0xffffffffu);
+  c->chosen = greedy_independent_set(m, curvature, eligible, &blocked, 1);
+  c->allowed.assign(m.n_vertices(), 0xffffffffu);
+}
+
+TEST(Batch, GatherLaysOutEveryCandidateOnceRowByRowWithItsRingAndZones) {
+  GatherCase gc;
+  make_case(3, &gc);
+  const Surface& s = gc.s;
+  const Mesh& m = s.mesh;
+  const ErrorZones& zones = gc.zones;
+  const std::vector<int>& chosen = gc.chosen;
+  const std::vector<std::uint32_t>& allowed = gc.allowed;
   ASSERT_GT(chosen.size(), 100u);
 
   for (int threads : {1, 2}) {
@@ -148,24 +163,12 @@ struct Recorder final : GatherStream {
 };
 
 TEST(Batch, AStreamedGatherHandsOverEachStretchOnceWrittenAndLaysOutTheSame) {
-  Surface s;
-  const std::string path = (std::filesystem::temp_directory_path() / "feaprep_batch_stream.off").string();
-  test::wavy_box(10, 8, 6, 12, [](double x, double y) { return 0.05 * std::sin(3 * x) * std::cos(2 * y); })
-      .write_off(path);
-  build_surface(read_soup(path), &s);
-  std::filesystem::remove(path);
-  const Mesh& m = s.mesh;
-  ErrorZones zones;
-  zones.init(s, std::vector<double>(m.n_vertices(), 0.2), 1);
-  for (auto v : m.vertices())
-    if (v.idx() % 2 == 0) zones.face[v.idx()] = m.face_handle(m.halfedge_handle(v)).idx();
-  zones.index_by_face(static_cast<long>(m.n_faces()), 1);
-  std::vector<double> curvature(m.n_vertices(), 0.0);
-  std::vector<int> eligible(m.n_vertices());
-  std::iota(eligible.begin(), eligible.end(), 0);
-  std::vector<std::uint8_t> blocked;
-  const std::vector<int> chosen = greedy_independent_set(m, curvature, eligible, &blocked, 1);
-  const std::vector<std::uint32_t> allowed(m.n_vertices(), 0xffffffffu);
+  GatherCase gc;
+  make_case(2, &gc);
+  const Surface& s = gc.s;
+  const ErrorZones& zones = gc.zones;
+  const std::vector<int>& chosen = gc.chosen;
+  const std::vector<std::uint32_t>& allowed = gc.allowed;
   const long count = static_cast<long>(chosen.size());
   ASSERT_GT(count, 100);
 
