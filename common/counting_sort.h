@@ -20,7 +20,7 @@ namespace feaprep {
 
 // Parts for n items on `threads` threads: one below 65,536 items (splitting costs more than it
 // saves there), else one per thread, at most four.
-inline int counting_sort_parts(long n, int threads) { return n < 65536 ? 1 : std::clamp(threads, 1, 4); }
+inline int counting_sort_parts(long n, int threads) { return n < 8192 ? 1 : std::clamp(threads, 1, 4); }
 
 // Piece i of [0, n) cut into `pieces` runs of consecutive indices: [*b, *e).
 inline void piece_of(long n, long pieces, long i, long* b, long* e) {

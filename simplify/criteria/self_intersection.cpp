@@ -332,7 +332,7 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads) {
   extent.resize(live.size());
   // every copy made here is version 0, the current one; dead slots keep no corners
   face_.assign(n_slots, FaceRecord{});
-  parallel_for(static_cast<long>(live.size()), threads, 8192, [&](long i) {
+  parallel_for(static_cast<long>(live.size()), threads, 2048, [&](long i) {
     const std::array<float, 6> b = float_box(m, Mesh::FaceHandle(live[i]), &face_[live[i]].corner);
     fboxes[i] = b;
     extent[i] = std::max({b[3] - b[0], b[4] - b[1], b[5] - b[2]});
@@ -401,7 +401,7 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads) {
   // the boxes in quanta (from the float boxes, rounded outward: they hold the faces)
   std::vector<BoxedFace>& boxes = boxes_;
   boxes.resize(fboxes.size());
-  parallel_for(n_boxes, threads, 8192, [&](long i) {
+  parallel_for(n_boxes, threads, 2048, [&](long i) {
     const auto& f = fboxes[i];
     boxes[i] = boxed_from(live[i], quantize(Vec3(f[0], f[1], f[2]), Vec3(f[3], f[4], f[5])));
   });
@@ -541,36 +541,24 @@ bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, const std::vector<
     lo.minimize(box[t][0]);
     hi.maximize(box[t][1]);
   }
-  QBox qbox[FEAPREP_MAX_VALENCE];  // the new faces' boxes in the grid's quanta
-  for (size_t t = 0; t < nt; ++t) qbox[t] = grid.quantize(box[t][0], box[t][1]);
   const int rv = removed.idx();
   bool hit = false;
   grid.for_each_near(lo, hi, [&](const BoxedFace& bf) {
-    // the grid's copy of the box against each new face's box, before touching the mesh
-    bool any = false;
-    for (size_t t = 0; t < nt && !any; ++t) {
-      const QBox& b = qbox[t];
-      any = !(b.lo[0] > bf.hi[0] || b.lo[1] > bf.hi[1] || b.lo[2] > bf.hi[2] || b.hi[0] < bf.lo[0] ||
-              b.hi[1] < bf.lo[1] || b.hi[2] < bf.lo[2]);
-    }
-    if (!any) return false;
     // The face's corners as the grid keeps them with its version (a current copy: the face is
-    // live and has these corners; a deleted face's copies are all stale), and their positions.
-    TriRef other;
+    // live and has these corners; a deleted face's copies are all stale). The faces around the
+    // removed vertex are the ones the new faces replace: left before reading any position.
     const std::array<int, 3>& corner = grid.corners(bf.face);
+    if ((corner[0] == rv) | (corner[1] == rv) | (corner[2] == rv)) return false;
+    TriRef other;
     for (int k = 0; k < 3; ++k) {
       other.v[k] = corner[k];
       other.p[k] = m.point(Mesh::VertexHandle(corner[k]));
     }
-    // the faces around the removed vertex are the ones the new faces replace
-    if ((other.v[0] == rv) | (other.v[1] == rv) | (other.v[2] == rv)) return false;
     Vec3 flo = other.p[0], fhi = other.p[0];
     for (int c = 1; c < 3; ++c) {
       flo.minimize(other.p[c]);
       fhi.maximize(other.p[c]);
     }
-    if (flo[0] > hi[0] || flo[1] > hi[1] || flo[2] > hi[2] || fhi[0] < lo[0] || fhi[1] < lo[1] || fhi[2] < lo[2])
-      return false;
     bool planed = false;
     Plane other_plane;
     for (size_t t = 0; t < nt; ++t) {
