@@ -16,6 +16,7 @@
 #include "common/counting_sort.h"
 #include "common/parallel_for.h"
 #include "kernels/collapse_math.h"
+#include "simplify/curvature.h"
 
 namespace feaprep {
 namespace {
@@ -517,15 +518,119 @@ bool ring_is_flat(const Vec3& v, const Vec3* ring, int n, double eps) {
   return true;
 }
 
+PatchCertificate certify_ring_patch(const Mesh& m, const std::vector<TriRef>& fresh, Mesh::VertexHandle removed,
+                                    int* ring, int* n_ring) {
+  constexpr PatchCertificate kNone = PatchCertificate::none;
+  Mesh::HalfedgeHandle h[FEAPREP_MAX_VALENCE];
+  const int n = ring_halfedges(m, removed, h, FEAPREP_MAX_VALENCE);
+  if (n < 3 || m.is_boundary(h[n - 1])) return kNone;  // an open ring: its patch has a rim
+  // the plane: across the new faces' mean normal, through the removed vertex
+  Vec3 axis(0, 0, 0);
+  for (const TriRef& t : fresh) axis += (t.p[1] - t.p[0]) % (t.p[2] - t.p[0]);
+  const double len = axis.norm();
+  if (!(len > 0)) return kNone;
+  axis /= len;
+  const int least = std::fabs(axis[0]) <= std::fabs(axis[1]) && std::fabs(axis[0]) <= std::fabs(axis[2])
+                        ? 0
+                        : (std::fabs(axis[1]) <= std::fabs(axis[2]) ? 1 : 2);
+  Vec3 e1 = axis % Vec3(least == 0, least == 1, least == 2);
+  e1.normalize();
+  const Vec3 e2 = axis % e1;  // (e1, e2, axis) right-handed: counter-clockwise is around the axis
+  const Vec3 o = m.point(removed);
+  auto project = [&](const Vec3& p) {
+    const Vec3 d = p - o;
+    return P2{d | e1, d | e2};
+  };
+  auto from = [](const P2& a, const P2& b) { return P2{b.x - a.x, b.y - a.y}; };
+  // (a) the ring: every turn to the left (or straight on), once around
+  P2 q[FEAPREP_MAX_VALENCE];
+  for (int k = 0; k < n; ++k) {
+    const Mesh::VertexHandle u = m.to_vertex_handle(h[k]);
+    ring[k] = u.idx();
+    q[k] = project(m.point(u));
+  }
+  int turning = 0;
+  bool convex = true;
+  for (int k = 0; k < n && convex; ++k) {
+    const P2 in = from(q[k == 0 ? n - 1 : k - 1], q[k]), out = from(q[k], q[k + 1 == n ? 0 : k + 1]);
+    convex = ring_turn_ok(in, out);
+    turning += passes_x_axis(in, out);
+  }
+  convex = convex && turning == 1;
+  // (b) the new faces turn left; (c) counts, per ring vertex, its faces' passes
+  int around[FEAPREP_MAX_VALENCE] = {};
+  auto at = [&](int id) {
+    for (int k = 0; k < n; ++k)
+      if (ring[k] == id) return k;
+    return -1;
+  };
+  for (const TriRef& t : fresh) {
+    int r[3];
+    for (int c = 0; c < 3; ++c)
+      if ((r[c] = at(t.v[c])) < 0) return kNone;  // not a re-triangulation of the ring
+    for (int c = 0; c < 3; ++c) {
+      const P2 &u = q[r[c]], a = from(u, q[r[(c + 1) % 3]]), b = from(u, q[r[(c + 2) % 3]]);
+      if (c == 0 && !turns_left(a, b)) return kNone;  // (a triangle turns the same way at each corner)
+      around[r[c]] += passes_x_axis(a, b);
+    }
+  }
+  // (b), (c) the other faces around each ring vertex u_k, walked from u_k -> v: its neighbours
+  // w_0 = v, w_1 = u_k-1, ..., the last u_k+1, and the faces (u_k, w_i, w_i+1) between them
+  // but the first and the last (those around v)
+  for (int k = 0; k < n; ++k) {
+    const Mesh::VertexHandle u(ring[k]);
+    if (m.is_boundary(u)) return kNone;
+    const int next = ring[k + 1 == n ? 0 : k + 1];
+    Mesh::HalfedgeHandle g = m.opposite_halfedge_handle(m.prev_halfedge_handle(m.opposite_halfedge_handle(h[k])));
+    P2 d = from(q[k], q[k == 0 ? n - 1 : k - 1]);  // to w_1
+    for (int i = 1;; ++i) {
+      if (i >= FEAPREP_MAX_VALENCE) return kNone;
+      g = m.opposite_halfedge_handle(m.prev_halfedge_handle(g));
+      const Mesh::VertexHandle x = m.to_vertex_handle(g);
+      const bool last = x.idx() == next;
+      const P2 e = last ? from(q[k], q[k + 1 == n ? 0 : k + 1]) : from(q[k], project(m.point(x)));
+      if (!turns_left(d, e)) return kNone;
+      around[k] += passes_x_axis(d, e);
+      if (last) break;
+      d = e;
+    }
+    if (around[k] != 1) return kNone;
+  }
+  *n_ring = n;
+  return convex ? PatchCertificate::whole_patch : PatchCertificate::shared_corners;
+}
+
 bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, const std::vector<TriRef>& fresh,
                          Mesh::VertexHandle removed, double eps) {
   const size_t nt = std::min<size_t>(fresh.size(), FEAPREP_MAX_VALENCE);
   Plane plane[FEAPREP_MAX_VALENCE];
   for (size_t t = 0; t < nt; ++t) plane[t] = plane_of(fresh[t].p);
+  // The patch around the ring over a plane (most removals on a smooth surface): pairs that
+  // share a corner need no test, and when the whole patch is clear, no face that shares a corner
+  // with the ring. ring_bits: a filter on the ring's ids.
+  int ring[FEAPREP_MAX_VALENCE], n_ring = 0;
+  const PatchCertificate cert =
+      nt == fresh.size() ? certify_ring_patch(m, fresh, removed, ring, &n_ring) : PatchCertificate::none;
+  const bool corners_clear = cert != PatchCertificate::none, patch_clear = cert == PatchCertificate::whole_patch;
+  std::uint64_t ring_bits = 0;
+  for (int k = 0; k < n_ring; ++k) ring_bits |= std::uint64_t{1} << (ring[k] & 63);
+  auto on_ring = [&](int v) {
+    if (!((ring_bits >> (v & 63)) & 1)) return false;
+    for (int k = 0; k < n_ring; ++k)
+      if (ring[k] == v) return true;
+    return false;
+  };
+  auto share_corner = [](const TriRef& a, const TriRef& b) {
+    bool any = false;
+    for (int i = 0; i < 3; ++i) any |= (a.v[i] == b.v[0]) | (a.v[i] == b.v[1]) | (a.v[i] == b.v[2]);
+    return any;
+  };
   // the new faces among themselves
-  for (size_t i = 0; i < nt; ++i)
-    for (size_t j = i + 1; j < nt; ++j)
-      if (conflict(fresh[i], plane[i], fresh[j], plane[j], eps)) return true;
+  if (!patch_clear)
+    for (size_t i = 0; i < nt; ++i)
+      for (size_t j = i + 1; j < nt; ++j)
+        if (!(corners_clear && share_corner(fresh[i], fresh[j])) && conflict(fresh[i], plane[i], fresh[j], plane[j], eps))
+          return true;
   // boxes of the new faces (padded by eps) and of all of them
   const Vec3 pad(eps, eps, eps);
   std::array<Vec3, 2> box[FEAPREP_MAX_VALENCE];
@@ -549,6 +654,7 @@ bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, const std::vector<
     // removed vertex are the ones the new faces replace: left before reading any position.
     const std::array<int, 3>& corner = grid.corners(bf.face);
     if ((corner[0] == rv) | (corner[1] == rv) | (corner[2] == rv)) return false;
+    if (patch_clear && (on_ring(corner[0]) || on_ring(corner[1]) || on_ring(corner[2]))) return false;
     TriRef other;
     for (int k = 0; k < 3; ++k) {
       other.v[k] = corner[k];
@@ -566,6 +672,7 @@ bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, const std::vector<
       if (b[0][0] > fhi[0] || b[0][1] > fhi[1] || b[0][2] > fhi[2] || b[1][0] < flo[0] || b[1][1] < flo[1] ||
           b[1][2] < flo[2])
         continue;
+      if (corners_clear && share_corner(fresh[t], other)) continue;
       if (!planed) {
         other_plane = plane_of(other.p);
         planed = true;

@@ -315,8 +315,62 @@ void FaceGrid::for_each_near(const Vec3& lo, const Vec3& hi, Fn&& fn) const {
 // a CAD part, so this is most removals.
 bool ring_is_flat(const Vec3& v, const Vec3* ring, int n, double eps);
 
+// How much of the patch around a removal provably lies over a plane without overlapping itself
+// (a height field there), so that the pair tests can be left out:
+//   shared_corners: no new face can cut a face with which it shares a corner;
+//   whole_patch:    nor any face that shares a corner with the ring, nor another new face.
+// fresh: the faces that replace those around `removed`, a re-triangulation of its closed ring
+// that has passed the link condition. Shown by projecting along the new faces' mean normal:
+//   (b) every new face, and every face around a ring vertex other than those around `removed`,
+//       projects to a triangle that turns left at a clear angle (it is a graph over it);
+//   (c) at each ring vertex, the faces around it after the removal go round it once;
+//   (a) for whole_patch also: the ring projects to a convex polygon, counter-clockwise, once
+//       around.
+// Why: two faces that are graphs over their projections meet only above points where both
+// projections meet. By (b) and (c) the faces around a ring vertex u cover the plane around it
+// once: two of them meet there only at u, or along the edge they share. By (a) and (b) the new
+// faces tile the convex polygon, so two of them meet only in a shared corner or edge; and by (c)
+// the other faces around u lie in the cone at u outside the polygon's corner, which meets the
+// polygon only along the two ring edges at u, where a new face holds the same ring corner or
+// edge. ring: the ring's vertex ids (its order), n_ring: their count; written unless none.
+// certify_ring_patch's plane geometry, exact up to its margins:
+// A point, or a direction, projected onto the plane.
+struct P2 {
+  double x, y;
+};
+// Does direction b lie counter-clockwise of direction a, at a clear angle (its sine above
+// kLeft, far beyond the rounding of the projected coordinates) and less than half a turn?
+constexpr double kLeft = 1e-6;
+inline bool turns_left(const P2& a, const P2& b) {
+  const double cross = a.x * b.y - a.y * b.x;
+  return cross > 0 && cross * cross > kLeft * kLeft * (a.x * a.x + a.y * a.y) * (b.x * b.x + b.y * b.y);
+}
+// Directions that turn left one after another go once more around when one of them passes the
+// +x axis, from below (y < 0) to on or above it. A turn of less than half a turn that starts
+// below the axis and ends on or above it always passes it there, never across the -x axis; so
+// the passes, counted, are the winding number, with no angle computed.
+inline int passes_x_axis(const P2& a, const P2& b) { return (a.y < 0) & (b.y >= 0); }
+// A turn of the ring at one of its vertices, from edge direction `in` to `out`, that keeps the
+// polygon convex: to the left, or straight on up to kStraight (cylinders and extrusions have
+// rows of vertices on straight lines, which project to straight lines; a dent that small is far
+// inside the faces' kLeft). A straight-on turn that crosses the x axis is refused: it may pass
+// it the wrong way round.
+constexpr double kStraight = 1e-12;
+inline bool ring_turn_ok(const P2& in, const P2& out) {
+  const double cross = in.x * out.y - in.y * out.x, dot = in.x * out.x + in.y * out.y;
+  const double l2 = (in.x * in.x + in.y * in.y) * (out.x * out.x + out.y * out.y);
+  if (dot > 0 && cross * cross <= kLeft * kLeft * l2)  // within kLeft of straight on
+    return (cross >= 0 || cross * cross <= kStraight * kStraight * l2) && ((in.y < 0) == (out.y < 0) || cross > 0);
+  return turns_left(in, out);
+}
+
+enum class PatchCertificate { none, shared_corners, whole_patch };
+PatchCertificate certify_ring_patch(const Mesh& m, const std::vector<TriRef>& fresh, Mesh::VertexHandle removed,
+                                    int* ring, int* n_ring);
+
 // Do the new triangles (vertex ids into m) cut each other, or any live face of m other than
-// the faces around `removed` (the faces they replace)?
+// the faces around `removed` (the faces they replace)? The pairs that certify_ring_patch
+// clears are left out.
 bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, const std::vector<TriRef>& fresh,
                          Mesh::VertexHandle removed, double eps);
 

@@ -2,11 +2,14 @@
 // triangles drawn in a comment.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <map>
 #include <random>
 #include <string>
 
+#include "kernels/collapse_math.h"
 #include "simplify/criteria/link_condition.h"
+#include "simplify/curvature.h"
 #include "simplify/criteria/self_intersection.h"
 #include "simplify/mesh_io.h"
 #include "simplify/validate.h"
@@ -311,6 +314,180 @@ TEST(FaceGrid, KeepsEveryFacesCornersThroughCollapsesAndCompaction) {
   compact_in_order(&g.s, &vertex_map, &face_map);
   g.grid.rename(face_map, vertex_map, static_cast<int>(m.n_faces()), 1);
   expect_mesh_corners("after compaction");
+}
+
+// ---- certify_ring_patch's plane geometry ----
+
+P2 dir(double angle) { return P2{std::cos(angle), std::sin(angle)}; }
+
+// Counted passes of the +x axis are the winding number of directions that turn left step by
+// step: once or twice around, from any start, with directions exactly on the axes too.
+TEST(RingPatch, PassesOfTheXAxisCountTheWindings) {
+  for (int turns = 1; turns <= 3; ++turns)
+    for (int steps : {4, 6, 7}) {  // 4 and 6 put directions on the +x and -x axes
+      const int n = steps * turns;
+      for (double start : {0.0, 0.3, -M_PI / 2, M_PI}) {
+        // each direction computed once, as the certificate uses each edge for both its faces
+        std::vector<P2> d;
+        for (int i = 0; i < n; ++i) d.push_back(dir(start + 2 * M_PI * i / steps));
+        int passes = 0;
+        for (int i = 0; i < n; ++i) {
+          ASSERT_TRUE(turns_left(d[i], d[(i + 1) % n]));
+          passes += passes_x_axis(d[i], d[(i + 1) % n]);
+        }
+        EXPECT_EQ(passes, turns) << steps << " steps from " << start;
+      }
+    }
+  // exactly on the axis: (1, 0) itself counts as on or above
+  EXPECT_EQ(passes_x_axis(P2{1, -1}, P2{1, 0}), 1);
+  EXPECT_EQ(passes_x_axis(P2{1, 0}, P2{1, 1}), 0);
+}
+
+// Left turns with a clear angle only: not straight on, not back, not to the right, and not a
+// sliver thinner than kLeft.
+TEST(RingPatch, TurnsLeftOnlyAtAClearAngle) {
+  EXPECT_TRUE(turns_left(P2{1, 0}, P2{0, 1}));
+  EXPECT_TRUE(turns_left(P2{1, 0}, P2{-1, 1e-3}));
+  EXPECT_FALSE(turns_left(P2{1, 0}, P2{0, -1}));
+  EXPECT_FALSE(turns_left(P2{1, 0}, P2{2, 0}));
+  EXPECT_FALSE(turns_left(P2{1, 0}, P2{-1, 0}));
+  EXPECT_FALSE(turns_left(P2{1, 0}, P2{1, 1e-7}));
+  EXPECT_FALSE(turns_left(P2{1, 0}, P2{-1, 1e-7}));
+}
+
+// The ring's turns: convex polygons pass, with straight-on vertices; a dent fails unless it is
+// within kStraight; a star that goes twice around turns left everywhere, and its passes say 2.
+TEST(RingPatch, RingTurnsKeepThePolygonConvex) {
+  auto turns = [](const std::vector<P2>& ring, bool* ok) {
+    const size_t n = ring.size();
+    int passes = 0;
+    *ok = true;
+    for (size_t k = 0; k < n; ++k) {
+      const P2 &a = ring[(k + n - 1) % n], &b = ring[k], &c = ring[(k + 1) % n];
+      const P2 in{b.x - a.x, b.y - a.y}, out{c.x - b.x, c.y - b.y};
+      *ok = *ok && ring_turn_ok(in, out);
+      passes += passes_x_axis(in, out);
+    }
+    return passes;
+  };
+  bool ok = false;
+  EXPECT_EQ(turns({{1, 0}, {0.5, 0.9}, {-0.5, 0.9}, {-1, 0}, {-0.5, -0.9}, {0.5, -0.9}}, &ok), 1);
+  EXPECT_TRUE(ok);  // a hexagon
+  EXPECT_EQ(turns({{1, 0}, {1, 1}, {0, 1}, {-1, 1}, {-1, 0}, {-1, -1}, {0, -1}, {1, -1}}, &ok), 1);
+  EXPECT_TRUE(ok);  // a square with a vertex half-way along each side
+  turns({{1, -1}, {1 - 1e-9, 0}, {1, 1}, {-1, 1}, {-1, -1}}, &ok);
+  EXPECT_FALSE(ok);  // a dent of 1e-9
+  EXPECT_EQ(turns({{1, -1}, {1 - 1e-14, 0}, {1, 1}, {-1, 1}, {-1, -1}}, &ok), 1);
+  EXPECT_TRUE(ok);  // a dent of 1e-14: straight on
+  turns({{1, 1}, {0, 1 - 1e-14}, {-1, 1}, {-1, -1}, {1, -1}}, &ok);
+  EXPECT_FALSE(ok);  // the same dent where its edges cross the x axis: refused
+  turns({{2, 0}, {0, 2}, {-2, 0}, {-2, -2}, {0, -0.5}, {2, -2}}, &ok);
+  EXPECT_FALSE(ok);  // a notch
+  std::vector<P2> star;
+  for (int k = 0; k < 5; ++k) star.push_back(dir(2 * M_PI * 2 * k / 5));
+  EXPECT_EQ(turns(star, &ok), 2);
+  EXPECT_TRUE(ok);  // every turn is to the left: only the count tells it goes round twice
+}
+
+// ---- certify_ring_patch: a pair it clears never fails the pair test ----
+
+// Every collapse of every vertex of fandisk (as read, and with its vertices shaken so that many
+// collapses fold the surface): for each pair of a new face and a face it would meet that the
+// certificate clears, triangles_conflict must find no conflict. The shaken part shows that the
+// pair test does find conflicts there, and that the certificate clears none of them.
+struct PatchCounts {
+  long certified[3] = {0, 0, 0};  // by PatchCertificate
+  long cleared = 0;               // pairs cleared (and checked)
+  long conflicts = 0;             // pairs that conflict (none of them cleared)
+};
+
+PatchCounts check_patches(const Mesh& m, double eps) {
+  PatchCounts c;
+  for (auto v : m.vertices()) {
+    Mesh::HalfedgeHandle h[FEAPREP_MAX_VALENCE];
+    const int n = ring_halfedges(m, v, h, FEAPREP_MAX_VALENCE);
+    if (n < 3 || m.is_boundary(v)) continue;
+    // the faces around the ring vertices that stay (not around v)
+    std::vector<TriRef> kept;
+    std::vector<int> seen;
+    for (int k = 0; k < n; ++k)
+      for (auto f : m.vf_range(m.to_vertex_handle(h[k]))) {
+        if (std::find(seen.begin(), seen.end(), f.idx()) != seen.end()) continue;
+        seen.push_back(f.idx());
+        TriRef t;
+        int i = 0;
+        bool around_v = false;
+        for (auto x : m.fv_range(f)) {
+          t.v[i] = x.idx();
+          t.p[i++] = m.point(x);
+          around_v |= x == v;
+        }
+        if (!around_v) kept.push_back(t);
+      }
+    for (int j = 0; j < n; ++j) {
+      if (!collapse_topology_ok(m, h[j])) continue;
+      std::vector<TriRef> fresh;
+      const Mesh::VertexHandle d = m.to_vertex_handle(h[j]);
+      for (int k = 0; k < n; ++k) {
+        if (!fp_face_survives(n, 0, j, k)) continue;
+        const Mesh::VertexHandle a = m.to_vertex_handle(h[k]), b = m.to_vertex_handle(h[(k + 1) % n]);
+        fresh.push_back(T(d.idx(), a.idx(), b.idx(), m.point(d), m.point(a), m.point(b)));
+      }
+      int ring[FEAPREP_MAX_VALENCE], n_ring = 0;
+      const PatchCertificate cert = certify_ring_patch(m, fresh, v, ring, &n_ring);
+      ++c.certified[static_cast<int>(cert)];
+      auto shares = [](const TriRef& a, const TriRef& b) {
+        for (int x = 0; x < 3; ++x)
+          for (int y = 0; y < 3; ++y)
+            if (a.v[x] == b.v[y]) return true;
+        return false;
+      };
+      auto check = [&](const TriRef& a, const TriRef& b) {
+        const bool cleared = cert == PatchCertificate::whole_patch || (cert == PatchCertificate::shared_corners && shares(a, b));
+        const bool conflict = triangles_conflict(a, b, eps);
+        c.conflicts += conflict;
+        if (!cleared) return;
+        ++c.cleared;
+        EXPECT_FALSE(conflict) << "vertex " << v.idx() << " into " << d.idx() << ": faces (" << a.v[0] << " " << a.v[1]
+                               << " " << a.v[2] << ") and (" << b.v[0] << " " << b.v[1] << " " << b.v[2]
+                               << ") cleared, certificate " << static_cast<int>(cert);
+      };
+      for (size_t a = 0; a < fresh.size(); ++a) {
+        for (size_t b = a + 1; b < fresh.size(); ++b) check(fresh[a], fresh[b]);
+        for (const TriRef& k : kept) check(fresh[a], k);
+      }
+    }
+  }
+  return c;
+}
+
+TEST(RingPatch, ClearedPairsNeverConflictOnFandisk) {
+  GridCase g;
+  const PatchCounts c = check_patches(g.s.mesh, 1e-9);
+  EXPECT_GT(c.certified[static_cast<int>(PatchCertificate::whole_patch)], 1000);
+  EXPECT_GT(c.certified[static_cast<int>(PatchCertificate::shared_corners)], 1000);
+  EXPECT_GT(c.certified[static_cast<int>(PatchCertificate::none)], 100);
+  EXPECT_GT(c.cleared, 100000);
+}
+
+TEST(RingPatch, ClearsNoConflictOnAShakenFandisk) {
+  GridCase g;
+  Mesh& m = g.s.mesh;
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::vector<Vec3> moved(m.n_vertices());
+  for (auto v : m.vertices()) {
+    double edge = 0;
+    int count = 0;
+    for (auto u : m.vv_range(v)) edge += (m.point(u) - m.point(v)).norm(), ++count;
+    moved[v.idx()] = m.point(v) + Vec3(unit(rng), unit(rng), unit(rng)) * (0.4 * edge / std::max(1, count));
+  }
+  for (auto v : m.vertices()) m.set_point(v, moved[v.idx()]);
+  const PatchCounts c = check_patches(m, 1e-9);
+  EXPECT_GT(c.conflicts, 1000);  // the shaking made collapses that fold
+  EXPECT_GT(c.certified[static_cast<int>(PatchCertificate::whole_patch)], 100);
+  EXPECT_GT(c.certified[static_cast<int>(PatchCertificate::shared_corners)], 100);
+  EXPECT_GT(c.cleared, 10000);
 }
 
 }  // namespace
