@@ -57,7 +57,7 @@ void survey_vertices(const Surface& s, const std::vector<int>& vertices, const s
   for (int i : vertices)
     if ((*dirty)[i] && !stuck[i]) todo.push_back(i);
   const int count = static_cast<int>(todo.size());
-  parallel_for(count, threads, 100000, [&](long t) {
+  parallel_for(count, threads, 1024, [&](long t) {
     const int i = todo[t];
     prefetch_ring(m, todo, t, count);
     (*dirty)[i] = 0;
