@@ -518,37 +518,95 @@ bool ring_is_flat(const Vec3& v, const Vec3* ring, int n, double eps) {
   return true;
 }
 
+namespace {
+
+// A plane through o across a unit axis, with axes e1, e2 such that (e1, e2, axis) is
+// right-handed: counter-clockwise in the plane is counter-clockwise around the axis.
+struct Frame {
+  Vec3 o, e1, e2;
+  Frame(const Vec3& axis, const Vec3& origin) : o(origin) {
+    const int least = std::fabs(axis[0]) <= std::fabs(axis[1]) && std::fabs(axis[0]) <= std::fabs(axis[2])
+                          ? 0
+                          : (std::fabs(axis[1]) <= std::fabs(axis[2]) ? 1 : 2);
+    e1 = axis % Vec3(least == 0, least == 1, least == 2);
+    e1.normalize();
+    e2 = axis % e1;
+  }
+  P2 operator()(const Vec3& p) const {
+    const Vec3 d = p - o;
+    return P2{d | e1, d | e2};
+  }
+};
+
+P2 from(const P2& a, const P2& b) { return P2{b.x - a.x, b.y - a.y}; }
+
+// The vertex after u in the walk around it that ring_halfedges makes: h is u -> w, the next is
+// the third corner of face(h).
+Mesh::HalfedgeHandle next_around(const Mesh& m, Mesh::HalfedgeHandle h) {
+  return m.opposite_halfedge_handle(m.prev_halfedge_handle(h));
+}
+
+// (b) and (c) at one ring vertex u in a frame of its own, across the normal of its faces after
+// the removal: for a vertex whose faces do not all turn left in the ring's frame (one beyond a
+// crease, say). Enough for the pairs that share the corner u. to_u: v -> u; prev, next: the ring
+// vertices before and after u.
+bool fan_winds_once(const Mesh& m, const std::vector<TriRef>& fresh, Mesh::HalfedgeHandle to_u, int prev, int next) {
+  const Mesh::VertexHandle u = m.to_vertex_handle(to_u);
+  const Vec3 pu = m.point(u);
+  // the faces around u after the removal: the new ones with u, rotated to start there, and the
+  // chain (u, w_i, w_i+1) from w_1 = prev to the last, next
+  Vec3 tri[2 * FEAPREP_MAX_VALENCE][2];
+  int nt = 0;
+  for (const TriRef& t : fresh)
+    for (int c = 0; c < 3; ++c)
+      if (t.v[c] == u.idx()) {
+        if (nt == 2 * FEAPREP_MAX_VALENCE) return false;
+        tri[nt][0] = t.p[(c + 1) % 3];
+        tri[nt++][1] = t.p[(c + 2) % 3];
+      }
+  Mesh::HalfedgeHandle g = next_around(m, m.opposite_halfedge_handle(to_u));  // u -> prev
+  if (m.to_vertex_handle(g).idx() != prev) return false;
+  Vec3 w = m.point(m.to_vertex_handle(g));
+  for (int i = 1;; ++i) {
+    if (i >= FEAPREP_MAX_VALENCE || nt == 2 * FEAPREP_MAX_VALENCE) return false;
+    g = next_around(m, g);
+    const Mesh::VertexHandle x = m.to_vertex_handle(g);
+    tri[nt][0] = w;
+    tri[nt++][1] = w = m.point(x);
+    if (x.idx() == next) break;
+  }
+  Vec3 axis(0, 0, 0);
+  for (int i = 0; i < nt; ++i) axis += (tri[i][0] - pu) % (tri[i][1] - pu);
+  const double len = axis.norm();
+  if (!(len > 0)) return false;
+  const Frame f(axis / len, pu);
+  int passes = 0;
+  for (int i = 0; i < nt; ++i) {
+    const P2 a = f(tri[i][0]), b = f(tri[i][1]);  // from u, projected to the origin
+    if (!turns_left(a, b)) return false;
+    passes += passes_x_axis(a, b);
+  }
+  return passes == 1;
+}
+
+}  // namespace
+
 PatchCertificate certify_ring_patch(const Mesh& m, const std::vector<TriRef>& fresh, Mesh::VertexHandle removed,
                                     int* ring, int* n_ring) {
   constexpr PatchCertificate kNone = PatchCertificate::none;
   Mesh::HalfedgeHandle h[FEAPREP_MAX_VALENCE];
   const int n = ring_halfedges(m, removed, h, FEAPREP_MAX_VALENCE);
   if (n < 3 || m.is_boundary(h[n - 1])) return kNone;  // an open ring: its patch has a rim
-  // the plane: across the new faces' mean normal, through the removed vertex
+  for (int k = 0; k < n; ++k) ring[k] = m.to_vertex_handle(h[k]).idx();
+  // the ring's frame: across the new faces' mean normal, through the removed vertex
   Vec3 axis(0, 0, 0);
   for (const TriRef& t : fresh) axis += (t.p[1] - t.p[0]) % (t.p[2] - t.p[0]);
   const double len = axis.norm();
   if (!(len > 0)) return kNone;
-  axis /= len;
-  const int least = std::fabs(axis[0]) <= std::fabs(axis[1]) && std::fabs(axis[0]) <= std::fabs(axis[2])
-                        ? 0
-                        : (std::fabs(axis[1]) <= std::fabs(axis[2]) ? 1 : 2);
-  Vec3 e1 = axis % Vec3(least == 0, least == 1, least == 2);
-  e1.normalize();
-  const Vec3 e2 = axis % e1;  // (e1, e2, axis) right-handed: counter-clockwise is around the axis
-  const Vec3 o = m.point(removed);
-  auto project = [&](const Vec3& p) {
-    const Vec3 d = p - o;
-    return P2{d | e1, d | e2};
-  };
-  auto from = [](const P2& a, const P2& b) { return P2{b.x - a.x, b.y - a.y}; };
+  const Frame project(axis / len, m.point(removed));
   // (a) the ring: every turn to the left (or straight on), once around
   P2 q[FEAPREP_MAX_VALENCE];
-  for (int k = 0; k < n; ++k) {
-    const Mesh::VertexHandle u = m.to_vertex_handle(h[k]);
-    ring[k] = u.idx();
-    q[k] = project(m.point(u));
-  }
+  for (int k = 0; k < n; ++k) q[k] = project(m.point(m.to_vertex_handle(h[k])));
   int turning = 0;
   bool convex = true;
   for (int k = 0; k < n && convex; ++k) {
@@ -557,8 +615,10 @@ PatchCertificate certify_ring_patch(const Mesh& m, const std::vector<TriRef>& fr
     turning += passes_x_axis(in, out);
   }
   convex = convex && turning == 1;
-  // (b) the new faces turn left; (c) counts, per ring vertex, its faces' passes
+  // (b) the new faces turn left; (c) counts, per ring vertex, its faces' passes. A new face
+  // that does not turn left leaves every vertex to its own frame.
   int around[FEAPREP_MAX_VALENCE] = {};
+  bool in_frame = true;
   auto at = [&](int id) {
     for (int k = 0; k < n; ++k)
       if (ring[k] == id) return k;
@@ -570,7 +630,7 @@ PatchCertificate certify_ring_patch(const Mesh& m, const std::vector<TriRef>& fr
       if ((r[c] = at(t.v[c])) < 0) return kNone;  // not a re-triangulation of the ring
     for (int c = 0; c < 3; ++c) {
       const P2 &u = q[r[c]], a = from(u, q[r[(c + 1) % 3]]), b = from(u, q[r[(c + 2) % 3]]);
-      if (c == 0 && !turns_left(a, b)) return kNone;  // (a triangle turns the same way at each corner)
+      if (c == 0 && !turns_left(a, b)) in_frame = false;  // (a triangle turns the same way at each corner)
       around[r[c]] += passes_x_axis(a, b);
     }
   }
@@ -580,21 +640,25 @@ PatchCertificate certify_ring_patch(const Mesh& m, const std::vector<TriRef>& fr
   for (int k = 0; k < n; ++k) {
     const Mesh::VertexHandle u(ring[k]);
     if (m.is_boundary(u)) return kNone;
-    const int next = ring[k + 1 == n ? 0 : k + 1];
-    Mesh::HalfedgeHandle g = m.opposite_halfedge_handle(m.prev_halfedge_handle(m.opposite_halfedge_handle(h[k])));
-    P2 d = from(q[k], q[k == 0 ? n - 1 : k - 1]);  // to w_1
-    for (int i = 1;; ++i) {
+    const int kp = k == 0 ? n - 1 : k - 1, kn = k + 1 == n ? 0 : k + 1;
+    bool fan_ok = in_frame;
+    Mesh::HalfedgeHandle g = next_around(m, m.opposite_halfedge_handle(h[k]));
+    P2 d = from(q[k], q[kp]);  // to w_1
+    for (int i = 1; fan_ok; ++i) {
       if (i >= FEAPREP_MAX_VALENCE) return kNone;
-      g = m.opposite_halfedge_handle(m.prev_halfedge_handle(g));
+      g = next_around(m, g);
       const Mesh::VertexHandle x = m.to_vertex_handle(g);
-      const bool last = x.idx() == next;
-      const P2 e = last ? from(q[k], q[k + 1 == n ? 0 : k + 1]) : from(q[k], project(m.point(x)));
-      if (!turns_left(d, e)) return kNone;
+      const bool last = x.idx() == ring[kn];
+      const P2 e = last ? from(q[k], q[kn]) : from(q[k], project(m.point(x)));
+      fan_ok = turns_left(d, e);
       around[k] += passes_x_axis(d, e);
       if (last) break;
       d = e;
     }
-    if (around[k] != 1) return kNone;
+    if (fan_ok && around[k] == 1) continue;
+    // not in the ring's frame: in the vertex's own, for the pairs that share its corner only
+    if (!fan_winds_once(m, fresh, h[k], ring[kp], ring[kn])) return kNone;
+    convex = false;
   }
   *n_ring = n;
   return convex ? PatchCertificate::whole_patch : PatchCertificate::shared_corners;

@@ -320,12 +320,14 @@ bool ring_is_flat(const Vec3& v, const Vec3* ring, int n, double eps);
 //   shared_corners: no new face can cut a face with which it shares a corner;
 //   whole_patch:    nor any face that shares a corner with the ring, nor another new face.
 // fresh: the faces that replace those around `removed`, a re-triangulation of its closed ring
-// that has passed the link condition. Shown by projecting along the new faces' mean normal:
+// that has passed the link condition. Shown by projecting along the new faces' mean normal
+// (the ring's frame), or, at a ring vertex where that fails, along the mean normal of its own
+// faces after the removal (its own frame: shared_corners at most):
 //   (b) every new face, and every face around a ring vertex other than those around `removed`,
 //       projects to a triangle that turns left at a clear angle (it is a graph over it);
 //   (c) at each ring vertex, the faces around it after the removal go round it once;
-//   (a) for whole_patch also: the ring projects to a convex polygon, counter-clockwise, once
-//       around.
+//   (a) for whole_patch also: every vertex in the ring's frame, and the ring projects to a
+//       convex polygon, counter-clockwise, once around.
 // Why: two faces that are graphs over their projections meet only above points where both
 // projections meet. By (b) and (c) the faces around a ring vertex u cover the plane around it
 // once: two of them meet there only at u, or along the edge they share. By (a) and (b) the new
