@@ -18,7 +18,7 @@
 
 namespace feaprep {
 
-// Parts for n items on `threads` threads: one below 65,536 items (splitting costs more than it
+// Parts for n items on `threads` threads: one below 8,192 items (splitting costs more than it
 // saves there), else one per thread, at most four.
 inline int counting_sort_parts(long n, int threads) { return n < 8192 ? 1 : std::clamp(threads, 1, 4); }
 

@@ -315,26 +315,6 @@ void FaceGrid::for_each_near(const Vec3& lo, const Vec3& hi, Fn&& fn) const {
 // a CAD part, so this is most removals.
 bool ring_is_flat(const Vec3& v, const Vec3* ring, int n, double eps);
 
-// How much of the patch around a removal provably lies over a plane without overlapping itself
-// (a height field there), so that the pair tests can be left out:
-//   shared_corners: no new face can cut a face with which it shares a corner;
-//   whole_patch:    nor any face that shares a corner with the ring, nor another new face.
-// fresh: the faces that replace those around `removed`, a re-triangulation of its closed ring
-// that has passed the link condition. Shown by projecting along the new faces' mean normal
-// (the ring's frame), or, at a ring vertex where that fails, along the mean normal of its own
-// faces after the removal (its own frame: shared_corners at most):
-//   (b) every new face, and every face around a ring vertex other than those around `removed`,
-//       projects to a triangle that turns left at a clear angle (it is a graph over it);
-//   (c) at each ring vertex, the faces around it after the removal go round it once;
-//   (a) for whole_patch also: every vertex in the ring's frame, and the ring projects to a
-//       convex polygon, counter-clockwise, once around.
-// Why: two faces that are graphs over their projections meet only above points where both
-// projections meet. By (b) and (c) the faces around a ring vertex u cover the plane around it
-// once: two of them meet there only at u, or along the edge they share. By (a) and (b) the new
-// faces tile the convex polygon, so two of them meet only in a shared corner or edge; and by (c)
-// the other faces around u lie in the cone at u outside the polygon's corner, which meets the
-// polygon only along the two ring edges at u, where a new face holds the same ring corner or
-// edge. ring: the ring's vertex ids (its order), n_ring: their count; written unless none.
 // certify_ring_patch's plane geometry, exact up to its margins:
 // A point, or a direction, projected onto the plane.
 struct P2 {
@@ -366,6 +346,26 @@ inline bool ring_turn_ok(const P2& in, const P2& out) {
   return turns_left(in, out);
 }
 
+// How much of the patch around a removal provably lies over a plane without overlapping itself
+// (a height field there), so that the pair tests can be left out:
+//   shared_corners: no new face can cut a face with which it shares a corner;
+//   whole_patch:    nor any face that shares a corner with the ring, nor another new face.
+// fresh: the faces that replace those around `removed`, a re-triangulation of its closed ring
+// that has passed the link condition. Shown by projecting along the new faces' mean normal
+// (the ring's frame), or, at a ring vertex where that fails, along the mean normal of its own
+// faces after the removal (its own frame: shared_corners at most):
+//   (b) every new face, and every face around a ring vertex other than those around `removed`,
+//       projects to a triangle that turns left at a clear angle (it is a graph over it);
+//   (c) at each ring vertex, the faces around it after the removal go round it once;
+//   (a) for whole_patch also: every vertex in the ring's frame, and the ring projects to a
+//       convex polygon, counter-clockwise, once around.
+// Why: two faces that are graphs over their projections meet only above points where both
+// projections meet. By (b) and (c) the faces around a ring vertex u cover the plane around it
+// once: two of them meet there only at u, or along the edge they share. By (a) and (b) the new
+// faces tile the convex polygon, so two of them meet only in a shared corner or edge; and by (c)
+// the other faces around u lie in the cone at u outside the polygon's corner, which meets the
+// polygon only along the two ring edges at u, where a new face holds the same ring corner or
+// edge. ring: the ring's vertex ids (its order), n_ring: their count; written unless none.
 enum class PatchCertificate { none, shared_corners, whole_patch };
 PatchCertificate certify_ring_patch(const Mesh& m, const std::vector<TriRef>& fresh, Mesh::VertexHandle removed,
                                     int* ring, int* n_ring);
