@@ -6,9 +6,9 @@
 #   thread   ThreadSanitizer, the unit and property tests: the threaded parts
 #            (simplifier passes, assembly, recovery, the PCG)                 (build-tsan/)
 #   all      both
-#   ci       both, bounded for CI (.ci/run): under ASan + UBSan every test but the three
-#            longest loop runs (the two examples and the kill-and-resume comparison: 2 to 13
-#            minutes each under ASan, and the same code as the fault and loop tests that do
+#   ci       both, bounded for CI (.ci/run): under ASan + UBSan every test but the longest
+#            loop runs (the two examples, the plate's with its kill-and-resume comparison: 2 to
+#            13 minutes each under ASan, and the same code as the fault and loop tests that do
 #            run); under TSan the unit and property
 #            tests but the four longest FE checks (the cantilever and plate convergence, P2
 #            effectivity, the adapted L-bracket: 100 s to 26 minutes each under TSan;
@@ -21,6 +21,8 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 which="${1:-all}"
 FEAPREP_SETUP_INSTALL_ONLY=1 "$here/scripts/setup.sh"
 jobs="$(nproc)"
+start=$SECONDS
+step_done() { echo "[sanitize] $1 done at $((SECONDS - start)) s"; }
 
 # -O1, as the sanitizers' own documentation suggests: under address,undefined GCC compiles
 # about twice as fast as at -O3 (fea/estimate.cpp 45 -> 24 s), which was most of CI's time;
@@ -51,6 +53,7 @@ if [ "$which" = ci ]; then
 fi
 if [ "$which" = address ] || [ "$which" = all ] || [ "$which" = ci ]; then
   build "$here/build-asan" address,undefined
+  step_done "ASan + UBSan build"
   export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1"
   export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$supp/ubsan.supp"
@@ -59,12 +62,15 @@ if [ "$which" = address ] || [ "$which" = all ] || [ "$which" = ci ]; then
   # one of PoCL's worker threads ("Tracer caught signal 11"); the rest of ASan and UBSan stay on.
   (cd "$here/build-asan" && ASAN_OPTIONS="$ASAN_OPTIONS:detect_leaks=0" \
     ctest --output-on-failure -j"$jobs" -R "OpenCl" -E "$asan_exclude")
+  step_done "ASan + UBSan tests"
 fi
 if [ "$which" = thread ] || [ "$which" = all ] || [ "$which" = ci ]; then
   # only what the unit and property tests need (tests/CMakeLists.txt: feaprep_threaded_tests)
   build "$here/build-tsan" thread feaprep_threaded_tests
+  step_done "TSan build"
   export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp"
   # the threaded parts: the simplifier (unit and invariant tests run it with 1 and 2 threads),
   # the FE assembly, recovery and PCG (fea tests), the loop's solver calls
   (cd "$here/build-tsan" && ctest --output-on-failure -j"$jobs" -L "unit|property" -E "$tsan_exclude")
+  step_done "TSan tests"
 fi

@@ -216,42 +216,10 @@ TEST(LoopExamples, BracketConvergesKeepsTheFilletAndDropsFarDetails) {
   EXPECT_LE(in_pockets, pocket_vertices / 10);  // the pockets are (all but) gone
 }
 
-TEST(LoopExamples, PlateHoleConvergesAndKeepsTheHole) {
-  ScratchDir d;
-  const std::string out = d / "run";
-  const RunResult r = run(quote(FEAPREP_EXE) + " run " + quote(kSource + "/examples/plate_hole/plate_hole.toml") +
-                          " -o " + quote(out) + " --reference");
-  const json rep = check_converged_run(r, out, 0.05);
-  ASSERT_FALSE(rep["iterations"].empty());
-  const int last = rep["iterations"].back()["iteration"];
-  const std::string name = iteration_prefix("", last);
-  check_invariants(kSource + "/examples/plate_hole/plate_20k.stl", out, last);
-  const TriangleSoup part = read_soup(kSource + "/examples/plate_hole/plate_20k.stl");
-  const std::vector<double> radii = read_radii(out + name + "radii.txt");
-  ASSERT_EQ(radii.size(), part.points.size());
-  std::vector<double> at_hole, far;
-  for (size_t i = 0; i < part.points.size(); ++i) {
-    const V3& p = part.points[i];
-    if (std::hypot(p[0], p[1]) < 10.6) at_hole.push_back(radii[i]);
-    if (std::abs(p[0]) > 30 && std::abs(p[0]) < 70) far.push_back(radii[i]);
-  }
-  const double r_hole = median(at_hole), r_far = median(far);
-  std::printf("median radius: hole %.3f, far %.3f\n", r_hole, r_far);
-  EXPECT_LT(r_hole, 0.8 * r_far);
-  // the hole stays round: many distinct kept vertices on its wall (radius 10)
-  std::set<long> angles;
-  for (const V3& p : surface_points(out + name + "surface.vtp"))
-    if (std::abs(std::hypot(p[0], p[1]) - 10) < 0.01) angles.insert(std::lround(std::atan2(p[1], p[0]) * 180 / M_PI));
-  std::printf("distinct angles of kept hole-wall vertices: %zu\n", angles.size());
-  EXPECT_GE(angles.size(), 12u);
-}
-
-TEST(LoopExamples, ResumeAfterAKillEqualsAnUninterruptedRun) {
-  ScratchDir d;
-  const std::string study = quote(kSource + "/examples/plate_hole/plate_hole.toml");
-  const std::string whole = d / "whole", killed = d / "killed";
-  const RunResult w = run(quote(FEAPREP_EXE) + " run " + study + " -o " + quote(whole) + " --quiet");
-  ASSERT_EQ(w.exit_code, 0) << w.out << w.err;
+// A run of `study` killed (SIGKILL) in its second iteration and resumed ends with the same
+// iterations and the same files as the uninterrupted run in `whole` (which may have had
+// --reference: that analysis comes after the iterations and changes none of their files).
+void expect_resume_equals_uninterrupted(const std::string& study, const std::string& whole, const std::string& killed) {
   // kill -9 as soon as the first iteration is complete, in the middle of the second
   const pid_t pid = spawn(quote(FEAPREP_EXE) + " run " + study + " -o " + quote(killed) + " --quiet >/dev/null 2>&1");
   ASSERT_GT(pid, 0);
@@ -280,6 +248,40 @@ TEST(LoopExamples, ResumeAfterAKillEqualsAnUninterruptedRun) {
   const RunResult again = run(quote(FEAPREP_EXE) + " run " + study + " -o " + quote(killed) + " --resume");
   EXPECT_EQ(again.exit_code, 0) << again.out << again.err;
   EXPECT_NE(again.out.find("already converged"), std::string::npos) << again.out;
+}
+
+// The plate example converges and keeps its hole; and the same study killed in its second
+// iteration and resumed ends with this run's files. (One test, so that CI runs the example once
+// for both: each run of it is two minutes on two cores.)
+TEST(LoopExamples, PlateHoleConvergesKeepsTheHoleAndResumesAfterAKill) {
+  ScratchDir d;
+  const std::string out = d / "run";
+  const std::string study = quote(kSource + "/examples/plate_hole/plate_hole.toml");
+  const RunResult r = run(quote(FEAPREP_EXE) + " run " + study + " -o " + quote(out) + " --reference");
+  const json rep = check_converged_run(r, out, 0.05);
+  ASSERT_FALSE(rep["iterations"].empty());
+  const int last = rep["iterations"].back()["iteration"];
+  const std::string name = iteration_prefix("", last);
+  check_invariants(kSource + "/examples/plate_hole/plate_20k.stl", out, last);
+  const TriangleSoup part = read_soup(kSource + "/examples/plate_hole/plate_20k.stl");
+  const std::vector<double> radii = read_radii(out + name + "radii.txt");
+  ASSERT_EQ(radii.size(), part.points.size());
+  std::vector<double> at_hole, far;
+  for (size_t i = 0; i < part.points.size(); ++i) {
+    const V3& p = part.points[i];
+    if (std::hypot(p[0], p[1]) < 10.6) at_hole.push_back(radii[i]);
+    if (std::abs(p[0]) > 30 && std::abs(p[0]) < 70) far.push_back(radii[i]);
+  }
+  const double r_hole = median(at_hole), r_far = median(far);
+  std::printf("median radius: hole %.3f, far %.3f\n", r_hole, r_far);
+  EXPECT_LT(r_hole, 0.8 * r_far);
+  // the hole stays round: many distinct kept vertices on its wall (radius 10)
+  std::set<long> angles;
+  for (const V3& p : surface_points(out + name + "surface.vtp"))
+    if (std::abs(std::hypot(p[0], p[1]) - 10) < 0.01) angles.insert(std::lround(std::atan2(p[1], p[0]) * 180 / M_PI));
+  std::printf("distinct angles of kept hole-wall vertices: %zu\n", angles.size());
+  EXPECT_GE(angles.size(), 12u);
+  expect_resume_equals_uninterrupted(study, out, d / "killed");
 }
 
 }  // namespace
