@@ -4,6 +4,8 @@
 // same layout when the gather hands it over in stretches (a device streaming it, issue 6).
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -30,7 +32,9 @@ struct GatherCase {
 // zones: one per vertex, every `every`-th one active on a face of its vertex; candidates: a
 // greedy independent set, every edge allowed
 void make_case(int every, GatherCase* c) {
-  const std::string path = (std::filesystem::temp_directory_path() / "feaprep_batch_box.off").string();
+  // a name of this process's own: CTest runs the tests of this file side by side
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("feaprep_batch_box_" + std::to_string(::getpid()) + ".off")).string();
   // bumps give the rings several valences, so the layout has several rows
   test::wavy_box(10, 8, 6, 12, [](double x, double y) { return 0.05 * std::sin(3 * x) * std::cos(2 * y); })
       .write_off(path);

@@ -3,6 +3,8 @@
 // plain serial greedy visit written here.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -18,7 +20,9 @@ namespace {
 
 // A box of 6 x 70 x 70 quads: 29,402 vertices, more than the split threshold (20,000).
 void box_surface(Surface* s) {
-  const std::string path = (std::filesystem::temp_directory_path() / "feaprep_independent_set_box.off").string();
+  // a name of this process's own: CTest runs the tests of this file side by side
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("feaprep_independent_set_box_" + std::to_string(::getpid()) + ".off")).string();
   test::wavy_box(10, 10, 10, 70, [](double, double) { return 0.0; }).write_off(path);
   build_surface(read_soup(path), s);
   std::filesystem::remove(path);
