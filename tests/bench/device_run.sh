@@ -22,22 +22,26 @@ mkdir -p "$out"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 tar -xJf "$bundle/bundle.tar.xz" -C "$work" || exit 1
-# the bench through the carried loader, on the carried libraries (the C library's among them):
-# built on Debian 12, it needs a glibc of 2.36 or later, which that image need not have
-bench=("$work/lib/ld-linux-x86-64.so.2" --library-path "$work/lib" "$work/bench_simplify")
 
 icd="$work/icd"
 mkdir -p "$icd"
 cp /etc/OpenCL/vendors/*.icd "$icd/" 2>/dev/null || true
-driver="$(find /usr/local/nvidia /usr/lib/x86_64-linux-gnu /usr/lib64 /usr/lib /usr/local/cuda* \
+driver="$(find /usr/local/nvidia /usr/lib/x86_64-linux-gnu /usr/lib64 /usr/lib /usr/local/cuda* -maxdepth 3 \
   -name 'libnvidia-opencl.so*' 2>/dev/null | sort | head -n 1)"
 [[ -n "$driver" ]] && echo "$driver" >"$icd/nvidia-found.icd"
 export OCL_ICD_VENDORS="$icd"
+# the bench through the carried loader, on the carried libraries first (the C library's among
+# them: built on Debian 12, it needs a glibc of 2.36 or later, which that image need not have),
+# then the driver's folder and the image's own path, where the driver finds what it loads (the
+# loader's --library-path stands in for LD_LIBRARY_PATH)
+path="$work/lib${driver:+:$(dirname "$driver")}${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+bench=("$work/lib/ld-linux-x86-64.so.2" --library-path "$path" "$work/bench_simplify")
 
 {
   echo "bundle commit: $(cat "$work/commit"), built on: $(cat "$work/built_on")"
   echo "cpu: $(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -n 1), $(nproc) cores, $(uname -sr)"
   echo "OpenCL driver: ${driver:-none found}; vendor files: $(ls "$icd" | tr '\n' ' ')"
+  echo "library path: $path"
   if command -v nvidia-smi >/dev/null; then nvidia-smi 2>&1; else echo "nvidia-smi: not there"; fi
 } >"$out/machine.txt"
 cat "$out/machine.txt"
