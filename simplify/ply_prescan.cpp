@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "simplify/line_tokens.h"
 
 namespace feaprep {
 namespace {
@@ -174,9 +175,17 @@ void check_face(const std::string& path, std::vector<long long>& idx, long long 
   for (long long v : idx)
     if (v < 0 || v >= nv)
       fail_at(path, "face", *tri, "vertex index out of range (" + std::to_string(v) + ", the file has " + std::to_string(nv) + " vertices)");
-  std::vector<long long> sorted = idx;
-  std::sort(sorted.begin(), sorted.end());
-  if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) {
+  // a repeated index: pair by pair for the few of a triangle or quad (no copy to sort)
+  bool repeated = false;
+  if (idx.size() <= 8) {
+    for (size_t a = 0; a < idx.size(); ++a)
+      for (size_t b = a + 1; b < idx.size(); ++b) repeated |= idx[a] == idx[b];
+  } else {
+    std::vector<long long> sorted = idx;
+    std::sort(sorted.begin(), sorted.end());
+    repeated = std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end();
+  }
+  if (repeated) {
     std::string list;
     for (long long v : idx) list += (list.empty() ? "" : " ") + std::to_string(v);
     fail_at(path, "face", *tri, "repeated vertex (" + list + ")");
@@ -187,7 +196,9 @@ void check_face(const std::string& path, std::vector<long long>& idx, long long 
 void walk_ascii(std::istream& in, const Header& h, const Layout& l, const std::string& path) {
   const long long nv = h.elements[l.vertex].count;
   long tri = 0;
-  std::string line, t;
+  std::string line;
+  std::string_view t;
+  std::vector<long long> idx;
   for (size_t ei = 0; ei < h.elements.size(); ++ei) {
     const Element& e = h.elements[ei];
     for (long long i = 0; i < e.count; ++i) {
@@ -195,22 +206,23 @@ void walk_ascii(std::istream& in, const Header& h, const Layout& l, const std::s
         if (!std::getline(in, line))
           fail_read(path, "truncated: the header declares " + std::to_string(e.count) + " " + e.name + " elements, the file ends at " + std::to_string(i));
       } while (line.find_first_not_of(" \t\r") == std::string::npos);
-      std::istringstream ss(line);
+      LineTokens ss(line);
       auto number = [&](const Property& p, bool integer) {
         const long at = static_cast<long>(i);
-        if (!(ss >> t)) {
+        if (!ss.next(&t)) {
           if (static_cast<int>(ei) == l.face) fail_at(path, "face", tri, "the line ends before property '" + excerpt(p.name) + "'");
           fail_at(path, "vertex", at, e.name + " line ends before property '" + excerpt(p.name) + "'");
         }
-        char* end = nullptr;
-        errno = 0;
-        const double x = integer ? static_cast<double>(std::strtoll(t.c_str(), &end, 10)) : std::strtod(t.c_str(), &end);
-        if (end == t.c_str() || *end || (integer && errno)) {
-          if (static_cast<int>(ei) == l.face) fail_at(path, "face", tri, "'" + excerpt(t) + "' is not a valid " + p.name);
-          fail_at(path, "vertex", at, "'" + excerpt(t) + "' is not a valid " + p.name);
+        double x = 0;
+        long n = 0;
+        const bool ok = integer ? parse_integer(t, &n) : parse_real(t, &x);
+        if (integer) x = static_cast<double>(n);
+        if (!ok) {
+          if (static_cast<int>(ei) == l.face) fail_at(path, "face", tri, "'" + excerpt(std::string(t)) + "' is not a valid " + p.name);
+          fail_at(path, "vertex", at, "'" + excerpt(std::string(t)) + "' is not a valid " + p.name);
         }
         if (static_cast<int>(ei) == l.vertex && (p.name == "x" || p.name == "y" || p.name == "z") && !std::isfinite(x))
-          fail_at(path, "vertex", at, "coordinate is not finite (" + excerpt(t) + ")");
+          fail_at(path, "vertex", at, "coordinate is not finite (" + excerpt(std::string(t)) + ")");
         return x;
       };
       for (size_t pj = 0; pj < e.props.size(); ++pj) {
@@ -221,67 +233,148 @@ void walk_ascii(std::istream& in, const Header& h, const Layout& l, const std::s
         }
         const double k = number(p, true);
         if (k < 0) fail_read(path, e.name + " " + std::to_string(i) + ": negative list length");
-        std::vector<long long> idx;
+        idx.clear();
         for (long long j = 0; j < static_cast<long long>(k); ++j) idx.push_back(static_cast<long long>(number(p, !is_float_type(p.type))));
         if (static_cast<int>(ei) == l.face && static_cast<int>(pj) == l.face_list) check_face(path, idx, nv, &tri);
       }
-      if (ss >> t) {
-        if (static_cast<int>(ei) == l.face) fail_at(path, "face", tri, "unexpected '" + excerpt(t) + "' after the face's properties");
-        fail_at(path, "vertex", static_cast<long>(i), "unexpected '" + excerpt(t) + "' after the " + excerpt(e.name) + "'s properties");
+      if (ss.next(&t)) {
+        if (static_cast<int>(ei) == l.face) fail_at(path, "face", tri, "unexpected '" + excerpt(std::string(t)) + "' after the face's properties");
+        fail_at(path, "vertex", static_cast<long>(i), "unexpected '" + excerpt(std::string(t)) + "' after the " + excerpt(e.name) + "'s properties");
       }
     }
   }
 }
 
+// The data section in blocks of 1 MiB. Walking it record by record through the stream took a
+// system call per skipped property (a seek): 1.7 s of the 2 s that reading the 1.76-million-face
+// part as binary PLY took, three seeks per vertex.
+class BlockReader {
+ public:
+  BlockReader(std::istream& in, std::uintmax_t pos, std::uintmax_t size) : in_(in), pos_(pos), size_(size) {
+    in_.seekg(static_cast<std::streamoff>(pos));
+  }
+  std::uintmax_t pos() const { return pos_; }
+  // The next n bytes (n <= 8), or nullptr when the file ends first.
+  const unsigned char* take(int n) {
+    if (end_ - at_ < static_cast<size_t>(n) && !refill()) return nullptr;
+    if (end_ - at_ < static_cast<size_t>(n)) return nullptr;
+    const unsigned char* p = buf_.data() + at_;
+    at_ += n;
+    pos_ += n;
+    return p;
+  }
+  // Skips n bytes; false (and nothing skipped) when the file ends first.
+  bool skip(std::uintmax_t n) {
+    if (n > size_ - pos_) return false;
+    if (n <= end_ - at_) {
+      at_ += n;
+    } else {
+      in_.seekg(static_cast<std::streamoff>(pos_ + n));
+      at_ = end_ = 0;
+    }
+    pos_ += n;
+    return true;
+  }
+
+ private:
+  static constexpr size_t kBlock = size_t{1} << 20;
+  // Keeps the unread bytes and reads up to a block more; false when none came.
+  bool refill() {
+    if (buf_.empty()) buf_.resize(kBlock + 8);
+    const size_t left = end_ - at_;
+    std::memmove(buf_.data(), buf_.data() + at_, left);
+    at_ = 0;
+    end_ = left;
+    const std::uintmax_t want = std::min<std::uintmax_t>(kBlock, size_ - (pos_ + left));
+    if (want == 0) return false;
+    in_.read(reinterpret_cast<char*>(buf_.data() + end_), static_cast<std::streamsize>(want));
+    const auto got = in_.gcount();
+    end_ += static_cast<size_t>(got);
+    return got > 0;
+  }
+  std::istream& in_;
+  std::vector<unsigned char> buf_;
+  size_t at_ = 0, end_ = 0;  // unread bytes: buf_[at_, end_), the first at file offset pos_
+  std::uintmax_t pos_, size_;
+};
+
+// A property's sizes and types, looked up once.
+struct BinaryProperty {
+  int size = 0;        // the value (a list's entries)
+  int count_size = 0;  // a list's count; 0 for a scalar
+  bool value_signed = false, count_signed = false;
+};
+
 void walk_binary(std::istream& in, const Header& h, const Layout& l, const std::string& path, std::uintmax_t size) {
   const bool big = h.format == Header::Format::BigEndian;
   const long long nv = h.elements[l.vertex].count;
-  std::uintmax_t pos = static_cast<std::uintmax_t>(h.data_start);
+  BlockReader r(in, static_cast<std::uintmax_t>(h.data_start), size);
   long tri = 0;
-  std::vector<char> buf;
-  // reads one integer of type t at the stream position
-  auto read_int = [&](const std::string& t, const std::string& what) -> long long {
-    const int n = type_size(t);
-    if (pos + n > size) fail_read(path, "truncated: the binary PLY ends inside " + what);
-    unsigned char b[8] = {};
-    in.read(reinterpret_cast<char*>(b), n);
-    pos += n;
-    if (big) std::reverse(b, b + n);
+  // element e's record i, as messages name it (made only for a message)
+  auto what = [&](const Element& e, long long i) { return e.name + " " + std::to_string(i) + " of " + std::to_string(e.count); };
+  auto truncated = [&](const Element& e, long long i) {
+    fail_read(path, "truncated: the binary PLY ends inside " + what(e, i));
+  };
+  // an integer of n bytes at the position
+  auto read_int = [&](int n, bool is_signed, const Element& e, long long i) -> long long {
+    const unsigned char* p = r.take(n);
+    if (!p) truncated(e, i);
     std::uint64_t u = 0;
-    for (int k = n - 1; k >= 0; --k) u = (u << 8) | b[k];
-    if (is_signed_type(t) && n < 8 && (u >> (8 * n - 1)) & 1) u |= ~std::uint64_t{0} << (8 * n);  // sign-extend
+    if (big)
+      for (int k = 0; k < n; ++k) u = (u << 8) | p[k];
+    else
+      for (int k = n - 1; k >= 0; --k) u = (u << 8) | p[k];
+    if (is_signed && n < 8 && (u >> (8 * n - 1)) & 1) u |= ~std::uint64_t{0} << (8 * n);  // sign-extend
     return static_cast<long long>(u);
   };
-  auto skip = [&](std::uintmax_t n, const std::string& what) {
-    if (n > size || pos + n > size) fail_read(path, "truncated: the binary PLY ends inside " + what);
-    in.seekg(static_cast<std::streamoff>(n), std::ios::cur);
-    pos += n;
-  };
+  std::vector<long long> idx;
   for (size_t ei = 0; ei < h.elements.size(); ++ei) {
     const Element& e = h.elements[ei];
+    std::vector<BinaryProperty> props;
+    std::uintmax_t record = 0;  // bytes per record when no property is a list
+    bool fixed = true;
+    for (const Property& p : e.props) {
+      BinaryProperty b;
+      b.size = type_size(p.type);
+      b.value_signed = is_signed_type(p.type);
+      if (p.list()) {
+        b.count_size = type_size(p.count_type);
+        b.count_signed = is_signed_type(p.count_type);
+        fixed = false;
+      }
+      record += b.size;
+      props.push_back(b);
+    }
+    if (fixed) {
+      // every record the same size: the whole element at once, or the record where it ends
+      const std::uintmax_t left = size - r.pos();
+      if (static_cast<std::uintmax_t>(e.count) > left / record) truncated(e, static_cast<long long>(left / record));
+      r.skip(static_cast<std::uintmax_t>(e.count) * record);
+      continue;
+    }
+    const bool is_face = static_cast<int>(ei) == l.face;
     for (long long i = 0; i < e.count; ++i) {
-      const std::string what = e.name + " " + std::to_string(i) + " of " + std::to_string(e.count);
-      for (size_t pj = 0; pj < e.props.size(); ++pj) {
-        const Property& p = e.props[pj];
-        if (!p.list()) {
-          skip(type_size(p.type), what);
+      for (size_t pj = 0; pj < props.size(); ++pj) {
+        const BinaryProperty& p = props[pj];
+        if (!p.count_size) {
+          if (!r.skip(p.size)) truncated(e, i);
           continue;
         }
-        const long long k = read_int(p.count_type, what);
-        if (k < 0) fail_read(path, what + ": negative list length");
-        if (static_cast<int>(ei) == l.face && static_cast<int>(pj) == l.face_list) {
-          if (static_cast<std::uintmax_t>(k) > size) fail_read(path, "truncated: the binary PLY ends inside " + what);
-          std::vector<long long> idx;
-          for (long long j = 0; j < k; ++j) idx.push_back(read_int(p.type, what));
+        const long long k = read_int(p.count_size, p.count_signed, e, i);
+        if (k < 0) fail_read(path, what(e, i) + ": negative list length");
+        if (is_face && static_cast<int>(pj) == l.face_list) {
+          if (static_cast<std::uintmax_t>(k) > size) truncated(e, i);
+          idx.clear();
+          for (long long j = 0; j < k; ++j) idx.push_back(read_int(p.size, p.value_signed, e, i));
           check_face(path, idx, nv, &tri);
-        } else {
-          skip(static_cast<std::uintmax_t>(k) * type_size(p.type), what);
+        } else if (static_cast<std::uintmax_t>(k) > size || !r.skip(static_cast<std::uintmax_t>(k) * p.size)) {
+          truncated(e, i);
         }
       }
     }
   }
-  if (pos != size)
-    fail_read(path, "binary PLY: " + std::to_string(size - pos) + " bytes after the last element (the header's counts do not match the data)");
+  if (r.pos() != size)
+    fail_read(path, "binary PLY: " + std::to_string(size - r.pos()) + " bytes after the last element (the header's counts do not match the data)");
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "simplify/line_tokens.h"
 
 namespace feaprep {
 
@@ -33,16 +34,23 @@ namespace {
 }
 
 // A coordinate token: a finite number, or an error naming what it is.
-void check_coordinate(const std::string& path, long vertex, const std::string& tok) {
-  char* end = nullptr;
-  const double x = std::strtod(tok.c_str(), &end);
-  if (end == tok.c_str() || *end != '\0') fail(path, "vertex", vertex, "coordinate '" + excerpt(tok) + "' is not a number");
-  if (!std::isfinite(x)) fail(path, "vertex", vertex, "coordinate is not finite (" + excerpt(tok) + ")");
+void check_coordinate(const std::string& path, long vertex, std::string_view tok) {
+  double x = 0;
+  if (!parse_real(tok, &x)) fail(path, "vertex", vertex, "coordinate '" + excerpt(std::string(tok)) + "' is not a number");
+  if (!std::isfinite(x)) fail(path, "vertex", vertex, "coordinate is not finite (" + excerpt(std::string(tok)) + ")");
 }
 
-bool has_repeat(std::vector<long> v) {
-  std::sort(v.begin(), v.end());
-  return std::adjacent_find(v.begin(), v.end()) != v.end();
+// A repeated index: pair by pair for the few of a triangle or quad (no copy to sort).
+bool has_repeat(const std::vector<long>& v) {
+  if (v.size() <= 8) {
+    for (size_t a = 0; a < v.size(); ++a)
+      for (size_t b = a + 1; b < v.size(); ++b)
+        if (v[a] == v[b]) return true;
+    return false;
+  }
+  std::vector<long> sorted = v;
+  std::sort(sorted.begin(), sorted.end());
+  return std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end();
 }
 
 std::string join(const std::vector<long>& v) {
@@ -51,18 +59,9 @@ std::string join(const std::vector<long>& v) {
   return s;
 }
 
-// A whole token that is a decimal integer (no sign check); false for anything else.
-bool parse_integer(const std::string& tok, long* out) {
-  if (tok.empty()) return false;
-  char* end = nullptr;
-  errno = 0;
-  *out = std::strtol(tok.c_str(), &end, 10);
-  return end != tok.c_str() && *end == '\0' && errno == 0;
-}
-
 // One OBJ index (1-based, or negative: counted back from the last one defined) into a list
 // that has n entries so far; -1 when it is 0 or not a number.
-long obj_index(const std::string& tok, long n) {
+long obj_index(std::string_view tok, long n) {
   long i = 0;
   if (!parse_integer(tok, &i) || i == 0) return -1;
   return i < 0 ? n + i : i - 1;
@@ -72,42 +71,41 @@ long obj_index(const std::string& tok, long n) {
 // on some malformed faces, e.g. "f /1 2 3", and silently misreads others, e.g. "f %1 2 3").
 void scan_obj(const std::string& path) {
   std::ifstream in(path);
-  std::string line, key;
+  std::string line;
   long nv = 0, nt = 0, nn = 0, tri = 0, line_no = 0;
   auto bad_line = [&](const std::string& why) { fail(path, "line", line_no, why); };
+  std::vector<long> idx;
   while (std::getline(in, line)) {
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     const auto hash = line.find('#');
     if (hash != std::string::npos) line.erase(hash);
-    std::istringstream ss(line);
-    if (!(ss >> key)) continue;
+    LineTokens words(line);
+    std::string_view key, t;
+    if (!words.next(&key)) continue;
     if (key == "v") {
-      std::string t;
       int c = 0;
-      for (; ss >> t; ++c) check_coordinate(path, nv, t);  // x y z [w] or x y z r g b
+      for (; words.next(&t); ++c) check_coordinate(path, nv, t);  // x y z [w] or x y z r g b
       if (c < 3) fail(path, "vertex", nv, "fewer than three coordinates");
       ++nv;
     } else if (key == "vt" || key == "vn") {
-      std::string t;
-      while (ss >> t) {
-        char* end = nullptr;
-        const double x = std::strtod(t.c_str(), &end);
-        if (end == t.c_str() || *end != '\0' || !std::isfinite(x)) bad_line("'" + excerpt(key) + "' value '" + excerpt(t) + "' is not a finite number");
+      while (words.next(&t)) {
+        double x = 0;
+        if (!parse_real(t, &x) || !std::isfinite(x))
+          bad_line("'" + excerpt(std::string(key)) + "' value '" + excerpt(std::string(t)) + "' is not a finite number");
       }
       ++(key == "vt" ? nt : nn);
     } else if (key == "f") {
-      std::vector<long> idx;
-      std::string t;
-      while (ss >> t) {
+      idx.clear();
+      while (words.next(&t)) {
         // "v", "v/t", "v/t/n" or "v//n"
-        std::string part[3];
+        std::string_view part[3];
         int parts = 0;
         for (size_t start = 0;; ++parts) {
           const size_t slash = t.find('/', start);
-          if (parts == 3) bad_line("face corner '" + excerpt(t) + "' has more than three parts");
-          part[parts] = t.substr(start, slash == std::string::npos ? std::string::npos : slash - start);
-          if (slash == std::string::npos) {
+          if (parts == 3) bad_line("face corner '" + excerpt(std::string(t)) + "' has more than three parts");
+          part[parts] = t.substr(start, slash == std::string_view::npos ? std::string_view::npos : slash - start);
+          if (slash == std::string_view::npos) {
             ++parts;
             break;
           }
@@ -115,15 +113,15 @@ void scan_obj(const std::string& path) {
         }
         long first = 0;
         if (!parse_integer(part[0], &first) || first == 0)
-          bad_line("face corner '" + excerpt(t) + "' does not start with a vertex index");
+          bad_line("face corner '" + excerpt(std::string(t)) + "' does not start with a vertex index");
         const long v = first < 0 ? nv + first : first - 1;
         if (parts >= 2 && !part[1].empty()) {
           const long ti = obj_index(part[1], nt);
-          if (ti < 0 || ti >= nt) bad_line("face corner '" + excerpt(t) + "': texture coordinate index out of range (" + std::to_string(nt) + " defined)");
+          if (ti < 0 || ti >= nt) bad_line("face corner '" + excerpt(std::string(t)) + "': texture coordinate index out of range (" + std::to_string(nt) + " defined)");
         }
         if (parts == 3) {
           const long ni = obj_index(part[2], nn);
-          if (ni < 0 || ni >= nn) bad_line("face corner '" + excerpt(t) + "': normal index out of range (" + std::to_string(nn) + " defined)");
+          if (ni < 0 || ni >= nn) bad_line("face corner '" + excerpt(std::string(t)) + "': normal index out of range (" + std::to_string(nn) + " defined)");
         }
         idx.push_back(v);
       }
@@ -239,16 +237,16 @@ void check_off(const std::string& path, std::uintmax_t size) {
 // indices are integers in [0, nv) and distinct, and nothing follows them; advances the
 // triangle count *tri by the triangles it will become.
 // (OpenMesh's readers take k and the indices on trust: a negative k allocated gigabytes.)
-void scan_face_record(const std::string& path, std::istream& ss, long nv, long* tri) {
-  std::string t;
+void scan_face_record(const std::string& path, LineTokens& ss, long nv, long* tri) {
+  std::string_view t;
   long k = 0;
-  if (!(ss >> t) || !parse_integer(t, &k)) fail(path, "face", *tri, "face record does not start with its vertex count");
+  if (!ss.next(&t) || !parse_integer(t, &k)) fail(path, "face", *tri, "face record does not start with its vertex count");
   if (k < 3) fail(path, "face", *tri, "fewer than three vertices (" + std::to_string(k) + ")");
   std::vector<long> idx;
   for (long j = 0; j < k; ++j) {
     long v = 0;
-    if (!(ss >> t)) fail(path, "face", *tri, "face record declares " + std::to_string(k) + " vertices, the line holds " + std::to_string(j));
-    if (!parse_integer(t, &v)) fail(path, "face", *tri, "vertex index '" + excerpt(t) + "' is not an integer");
+    if (!ss.next(&t)) fail(path, "face", *tri, "face record declares " + std::to_string(k) + " vertices, the line holds " + std::to_string(j));
+    if (!parse_integer(t, &v)) fail(path, "face", *tri, "vertex index '" + excerpt(std::string(t)) + "' is not an integer");
     if (v < 0 || v >= nv)
       fail(path, "face", *tri, "vertex index out of range (" + std::to_string(v) + ", the file has " + std::to_string(nv) + " vertices)");
     idx.push_back(v);
@@ -257,8 +255,8 @@ void scan_face_record(const std::string& path, std::istream& ss, long nv, long* 
   // further value in the stream and takes it for the next face's vertex count, so a colour
   // there misreads every later face, and a -1 (fuzzing found it) became a count of four
   // billion.
-  if (ss >> t)
-    fail(path, "face", *tri, "unexpected '" + excerpt(t) + "' after the vertex indices (face colours are not supported)");
+  if (ss.next(&t))
+    fail(path, "face", *tri, "unexpected '" + excerpt(std::string(t)) + "' after the vertex indices (face colours are not supported)");
   if (has_repeat(idx)) fail(path, "face", *tri, "repeated vertex (" + join(idx) + ")");
   *tri += k - 2;
 }
@@ -277,16 +275,16 @@ void scan_off(const std::string& path) {
     c >> nv >> nf;
   }
   for (long i = 0; i < nv && data_line(in, &line); ++i) {
-    std::istringstream ss(line);
-    std::string t;
+    LineTokens ss(line);
+    std::string_view t;
     int c = 0;
-    for (; ss >> t; ++c) check_coordinate(path, i, t);  // x y z, then (COFF, NOFF, ...) normal or colour
+    for (; ss.next(&t); ++c) check_coordinate(path, i, t);  // x y z, then (COFF, NOFF, ...) normal or colour
     if (c < 3) fail(path, "vertex", i, "fewer than three coordinates");
     if (c > 3 && magic == "OFF") fail(path, "vertex", i, "more than three coordinates in a plain OFF file");
   }
   long tri = 0;
   for (long f = 0; f < nf && data_line(in, &line); ++f) {
-    std::istringstream ss(line);
+    LineTokens ss(line);
     scan_face_record(path, ss, nv, &tri);
   }
 }

@@ -27,6 +27,7 @@ add_executable(unit_tests
   kernels/collapse_math_test.cpp
   simplify/self_intersection_test.cpp
   simplify/validate_test.cpp
+  simplify/prescan_test.cpp
   simplify/simplify_test.cpp
   simplify/independent_set_test.cpp
   simplify/compact_state_test.cpp
