@@ -1,7 +1,8 @@
 // line_tokens.h: the words of one line of a text mesh file, and numbers read from them, for
 // the prescans (text_prescan.cpp, ply_prescan.cpp). The same words as an istringstream's >>
 // (split at the "C" locale's white space), without building a stream for every line: on a
-// 1.76-million-face OBJ file the streams were half of the prescan's 2.8 s.
+// 1.76-million-face OBJ file, building them was 8.6% of a one-pass command's samples, where the
+// whole scan was 30%.
 #pragma once
 
 #include <cerrno>

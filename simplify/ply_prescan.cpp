@@ -175,17 +175,7 @@ void check_face(const std::string& path, std::vector<long long>& idx, long long 
   for (long long v : idx)
     if (v < 0 || v >= nv)
       fail_at(path, "face", *tri, "vertex index out of range (" + std::to_string(v) + ", the file has " + std::to_string(nv) + " vertices)");
-  // a repeated index: pair by pair for the few of a triangle or quad (no copy to sort)
-  bool repeated = false;
-  if (idx.size() <= 8) {
-    for (size_t a = 0; a < idx.size(); ++a)
-      for (size_t b = a + 1; b < idx.size(); ++b) repeated |= idx[a] == idx[b];
-  } else {
-    std::vector<long long> sorted = idx;
-    std::sort(sorted.begin(), sorted.end());
-    repeated = std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end();
-  }
-  if (repeated) {
+  if (has_repeated_index(idx)) {
     std::string list;
     for (long long v : idx) list += (list.empty() ? "" : " ") + std::to_string(v);
     fail_at(path, "face", *tri, "repeated vertex (" + list + ")");
@@ -218,11 +208,11 @@ void walk_ascii(std::istream& in, const Header& h, const Layout& l, const std::s
         const bool ok = integer ? parse_integer(t, &n) : parse_real(t, &x);
         if (integer) x = static_cast<double>(n);
         if (!ok) {
-          if (static_cast<int>(ei) == l.face) fail_at(path, "face", tri, "'" + excerpt(std::string(t)) + "' is not a valid " + p.name);
-          fail_at(path, "vertex", at, "'" + excerpt(std::string(t)) + "' is not a valid " + p.name);
+          if (static_cast<int>(ei) == l.face) fail_at(path, "face", tri, "'" + excerpt(t) + "' is not a valid " + p.name);
+          fail_at(path, "vertex", at, "'" + excerpt(t) + "' is not a valid " + p.name);
         }
         if (static_cast<int>(ei) == l.vertex && (p.name == "x" || p.name == "y" || p.name == "z") && !std::isfinite(x))
-          fail_at(path, "vertex", at, "coordinate is not finite (" + excerpt(std::string(t)) + ")");
+          fail_at(path, "vertex", at, "coordinate is not finite (" + excerpt(t) + ")");
         return x;
       };
       for (size_t pj = 0; pj < e.props.size(); ++pj) {
@@ -238,16 +228,16 @@ void walk_ascii(std::istream& in, const Header& h, const Layout& l, const std::s
         if (static_cast<int>(ei) == l.face && static_cast<int>(pj) == l.face_list) check_face(path, idx, nv, &tri);
       }
       if (ss.next(&t)) {
-        if (static_cast<int>(ei) == l.face) fail_at(path, "face", tri, "unexpected '" + excerpt(std::string(t)) + "' after the face's properties");
-        fail_at(path, "vertex", static_cast<long>(i), "unexpected '" + excerpt(std::string(t)) + "' after the " + excerpt(e.name) + "'s properties");
+        if (static_cast<int>(ei) == l.face) fail_at(path, "face", tri, "unexpected '" + excerpt(t) + "' after the face's properties");
+        fail_at(path, "vertex", static_cast<long>(i), "unexpected '" + excerpt(t) + "' after the " + excerpt(e.name) + "'s properties");
       }
     }
   }
 }
 
 // The data section in blocks of 1 MiB. Walking it record by record through the stream took a
-// system call per skipped property (a seek): 1.7 s of the 2 s that reading the 1.76-million-face
-// part as binary PLY took, three seeks per vertex.
+// system call per skipped property (a seek, three per vertex): with a message string made for
+// every record, 88% of the 3.0-4.6 s that reading the 1.76-million-face part as binary PLY took.
 class BlockReader {
  public:
   BlockReader(std::istream& in, std::uintmax_t pos, std::uintmax_t size) : in_(in), pos_(pos), size_(size) {
@@ -256,7 +246,7 @@ class BlockReader {
   std::uintmax_t pos() const { return pos_; }
   // The next n bytes (n <= 8), or nullptr when the file ends first.
   const unsigned char* take(int n) {
-    if (end_ - at_ < static_cast<size_t>(n) && !refill()) return nullptr;
+    if (end_ - at_ < static_cast<size_t>(n)) refill();
     if (end_ - at_ < static_cast<size_t>(n)) return nullptr;
     const unsigned char* p = buf_.data() + at_;
     at_ += n;
@@ -278,19 +268,17 @@ class BlockReader {
 
  private:
   static constexpr size_t kBlock = size_t{1} << 20;
-  // Keeps the unread bytes and reads up to a block more; false when none came.
-  bool refill() {
+  // Keeps the unread bytes and reads up to a block more (none at the end of the file).
+  void refill() {
     if (buf_.empty()) buf_.resize(kBlock + 8);
     const size_t left = end_ - at_;
     std::memmove(buf_.data(), buf_.data() + at_, left);
     at_ = 0;
     end_ = left;
     const std::uintmax_t want = std::min<std::uintmax_t>(kBlock, size_ - (pos_ + left));
-    if (want == 0) return false;
+    if (want == 0) return;
     in_.read(reinterpret_cast<char*>(buf_.data() + end_), static_cast<std::streamsize>(want));
-    const auto got = in_.gcount();
-    end_ += static_cast<size_t>(got);
-    return got > 0;
+    end_ += static_cast<size_t>(in_.gcount());
   }
   std::istream& in_;
   std::vector<unsigned char> buf_;

@@ -20,7 +20,7 @@
 
 namespace feaprep {
 
-std::string excerpt(const std::string& s) {
+std::string excerpt(std::string_view s) {
   std::string out;
   for (size_t i = 0; i < s.size() && i < 40; ++i) out += (s[i] >= 32 && s[i] < 127) ? s[i] : '?';
   if (s.size() > 40) out += "...";
@@ -36,22 +36,10 @@ namespace {
 // A coordinate token: a finite number, or an error naming what it is.
 void check_coordinate(const std::string& path, long vertex, std::string_view tok) {
   double x = 0;
-  if (!parse_real(tok, &x)) fail(path, "vertex", vertex, "coordinate '" + excerpt(std::string(tok)) + "' is not a number");
-  if (!std::isfinite(x)) fail(path, "vertex", vertex, "coordinate is not finite (" + excerpt(std::string(tok)) + ")");
+  if (!parse_real(tok, &x)) fail(path, "vertex", vertex, "coordinate '" + excerpt(tok) + "' is not a number");
+  if (!std::isfinite(x)) fail(path, "vertex", vertex, "coordinate is not finite (" + excerpt(tok) + ")");
 }
 
-// A repeated index: pair by pair for the few of a triangle or quad (no copy to sort).
-bool has_repeat(const std::vector<long>& v) {
-  if (v.size() <= 8) {
-    for (size_t a = 0; a < v.size(); ++a)
-      for (size_t b = a + 1; b < v.size(); ++b)
-        if (v[a] == v[b]) return true;
-    return false;
-  }
-  std::vector<long> sorted = v;
-  std::sort(sorted.begin(), sorted.end());
-  return std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end();
-}
 
 std::string join(const std::vector<long>& v) {
   std::string s;
@@ -92,7 +80,7 @@ void scan_obj(const std::string& path) {
       while (words.next(&t)) {
         double x = 0;
         if (!parse_real(t, &x) || !std::isfinite(x))
-          bad_line("'" + excerpt(std::string(key)) + "' value '" + excerpt(std::string(t)) + "' is not a finite number");
+          bad_line("'" + excerpt(key) + "' value '" + excerpt(t) + "' is not a finite number");
       }
       ++(key == "vt" ? nt : nn);
     } else if (key == "f") {
@@ -103,7 +91,7 @@ void scan_obj(const std::string& path) {
         int parts = 0;
         for (size_t start = 0;; ++parts) {
           const size_t slash = t.find('/', start);
-          if (parts == 3) bad_line("face corner '" + excerpt(std::string(t)) + "' has more than three parts");
+          if (parts == 3) bad_line("face corner '" + excerpt(t) + "' has more than three parts");
           part[parts] = t.substr(start, slash == std::string_view::npos ? std::string_view::npos : slash - start);
           if (slash == std::string_view::npos) {
             ++parts;
@@ -113,15 +101,15 @@ void scan_obj(const std::string& path) {
         }
         long first = 0;
         if (!parse_integer(part[0], &first) || first == 0)
-          bad_line("face corner '" + excerpt(std::string(t)) + "' does not start with a vertex index");
+          bad_line("face corner '" + excerpt(t) + "' does not start with a vertex index");
         const long v = first < 0 ? nv + first : first - 1;
         if (parts >= 2 && !part[1].empty()) {
           const long ti = obj_index(part[1], nt);
-          if (ti < 0 || ti >= nt) bad_line("face corner '" + excerpt(std::string(t)) + "': texture coordinate index out of range (" + std::to_string(nt) + " defined)");
+          if (ti < 0 || ti >= nt) bad_line("face corner '" + excerpt(t) + "': texture coordinate index out of range (" + std::to_string(nt) + " defined)");
         }
         if (parts == 3) {
           const long ni = obj_index(part[2], nn);
-          if (ni < 0 || ni >= nn) bad_line("face corner '" + excerpt(std::string(t)) + "': normal index out of range (" + std::to_string(nn) + " defined)");
+          if (ni < 0 || ni >= nn) bad_line("face corner '" + excerpt(t) + "': normal index out of range (" + std::to_string(nn) + " defined)");
         }
         idx.push_back(v);
       }
@@ -130,7 +118,7 @@ void scan_obj(const std::string& path) {
           fail(path, "face", tri, "vertex index out of range (" + std::to_string(v) + ", " + std::to_string(nv) +
                                       " vertices defined before this face)");
       if (idx.size() < 3) fail(path, "face", tri, "fewer than three vertices");
-      if (has_repeat(idx)) fail(path, "face", tri, "repeated vertex (" + join(idx) + ")");
+      if (has_repeated_index(idx)) fail(path, "face", tri, "repeated vertex (" + join(idx) + ")");
       tri += static_cast<long>(idx.size()) - 2;
     }
   }
@@ -237,16 +225,16 @@ void check_off(const std::string& path, std::uintmax_t size) {
 // indices are integers in [0, nv) and distinct, and nothing follows them; advances the
 // triangle count *tri by the triangles it will become.
 // (OpenMesh's readers take k and the indices on trust: a negative k allocated gigabytes.)
-void scan_face_record(const std::string& path, LineTokens& ss, long nv, long* tri) {
+void scan_face_record(const std::string& path, LineTokens& ss, long nv, long* tri, std::vector<long>& idx) {
   std::string_view t;
   long k = 0;
   if (!ss.next(&t) || !parse_integer(t, &k)) fail(path, "face", *tri, "face record does not start with its vertex count");
   if (k < 3) fail(path, "face", *tri, "fewer than three vertices (" + std::to_string(k) + ")");
-  std::vector<long> idx;
+  idx.clear();
   for (long j = 0; j < k; ++j) {
     long v = 0;
     if (!ss.next(&t)) fail(path, "face", *tri, "face record declares " + std::to_string(k) + " vertices, the line holds " + std::to_string(j));
-    if (!parse_integer(t, &v)) fail(path, "face", *tri, "vertex index '" + excerpt(std::string(t)) + "' is not an integer");
+    if (!parse_integer(t, &v)) fail(path, "face", *tri, "vertex index '" + excerpt(t) + "' is not an integer");
     if (v < 0 || v >= nv)
       fail(path, "face", *tri, "vertex index out of range (" + std::to_string(v) + ", the file has " + std::to_string(nv) + " vertices)");
     idx.push_back(v);
@@ -256,8 +244,8 @@ void scan_face_record(const std::string& path, LineTokens& ss, long nv, long* tr
   // there misreads every later face, and a -1 (fuzzing found it) became a count of four
   // billion.
   if (ss.next(&t))
-    fail(path, "face", *tri, "unexpected '" + excerpt(std::string(t)) + "' after the vertex indices (face colours are not supported)");
-  if (has_repeat(idx)) fail(path, "face", *tri, "repeated vertex (" + join(idx) + ")");
+    fail(path, "face", *tri, "unexpected '" + excerpt(t) + "' after the vertex indices (face colours are not supported)");
+  if (has_repeated_index(idx)) fail(path, "face", *tri, "repeated vertex (" + join(idx) + ")");
   *tri += k - 2;
 }
 
@@ -283,9 +271,10 @@ void scan_off(const std::string& path) {
     if (c > 3 && magic == "OFF") fail(path, "vertex", i, "more than three coordinates in a plain OFF file");
   }
   long tri = 0;
+  std::vector<long> idx;
   for (long f = 0; f < nf && data_line(in, &line); ++f) {
     LineTokens ss(line);
-    scan_face_record(path, ss, nv, &tri);
+    scan_face_record(path, ss, nv, &tri, idx);
   }
 }
 

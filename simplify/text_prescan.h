@@ -5,15 +5,33 @@
 // that repeat a vertex (OpenMesh drops them). The real reading stays OpenMesh's.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
+#include <string_view>
+#include <vector>
 
 namespace feaprep {
 
 // Up to 40 characters of file content for a message: other than printable ASCII shown as
 // '?', "..." when cut (a fuzzed or binary file must not put megabytes or control bytes into
 // the one-line error).
-std::string excerpt(const std::string& s);
+std::string excerpt(std::string_view s);
+
+// True when a face's index list holds an index twice: pair by pair for the few of a triangle
+// or quad (no copy to sort), sorted beyond that.
+template <class T>
+bool has_repeated_index(const std::vector<T>& v) {
+  if (v.size() <= 8) {
+    for (size_t a = 0; a < v.size(); ++a)
+      for (size_t b = a + 1; b < v.size(); ++b)
+        if (v[a] == v[b]) return true;
+    return false;
+  }
+  std::vector<T> sorted = v;
+  std::sort(sorted.begin(), sorted.end());
+  return std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end();
+}
 
 // Structure the header promises (OFF and ASCII PLY counts, binary STL size against its
 // triangle count): throws Error("read", path, "", -1, "truncated: ..." / "... triangle count").
