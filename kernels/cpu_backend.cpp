@@ -170,6 +170,7 @@ class CpuBackend final : public Backend {
   }
   std::string name() const override { return "cpu"; }
   int threads_used() const override { return threads_; }
+  std::unique_ptr<Backend> single_threaded() const override { return std::make_unique<CpuBackend>(1); }
 
  private:
   int threads_;

@@ -53,7 +53,7 @@ struct SimplifyArgs {
   double flip_angle = 80;
   bool collapse_boundary = false, no_general = false, json = false, quiet = false, verbose = false;
   long target_faces = 0;
-  int max_passes = 0, threads = 0;
+  int max_passes = 0, threads = 0, parts = SimplifyOptions{}.parts;
 };
 
 // Wall time of the command's stages around the simplification, in seconds: on a large STL part
@@ -75,6 +75,8 @@ nlohmann::json to_json(const SimplifySummary& s, const StageTimes& st, const Val
       {"boundary_edges", v.boundary_edges},
       {"components", v.components},
       {"passes", s.passes},
+      {"parts", s.parts},
+      {"passes_in_parts", s.passes_in_parts},
       {"compactions", s.compactions},
       {"termination", to_string(s.termination)},
       {"passes_streamed", s.passes_streamed},
@@ -94,7 +96,7 @@ nlohmann::json to_json(const SimplifySummary& s, const StageTimes& st, const Val
       {"radius_min", s.radius_min},
       {"radius_max", s.radius_max},
       {"time", {{"select", s.t_select}, {"gather", s.t_gather}, {"kernels", s.t_kernels},
-                {"apply", s.t_apply}, {"general", s.t_general}, {"total", s.t_total}, {"compact", s.t_compact}, {"read", st.read},
+                {"apply", s.t_apply}, {"general", s.t_general}, {"total", s.t_total}, {"compact", s.t_compact}, {"parts", s.t_parts}, {"read", st.read},
                 {"validate", st.validate}, {"build", st.build}, {"write", st.write}, {"command", st.command}}},
   };
 }
@@ -127,6 +129,7 @@ int run(const SimplifyArgs& a) {
   o.general_removal = !a.no_general;
   o.target_faces = a.target_faces;
   o.max_passes = a.max_passes;
+  o.parts = a.parts;
   o.threads = a.threads;
   std::vector<RegionSelector> selectors;
   for (const auto& r : a.regions) selectors.push_back(parse_region(r));
@@ -183,9 +186,11 @@ int run(const SimplifyArgs& a) {
                    " s: kernels streamed)\n";
       for (size_t i = 0; i < sum.pass_log.size(); ++i) {
         const PassRecord& p = sum.pass_log[i];
-        std::printf("%4zu  %10ld  %7ld  %11ld  %6.4f  %6.4f  %7.4f  %6.4f%s%s\n", i + 1, p.candidates, p.removed,
+        std::printf("%4zu  %10ld  %7ld  %11ld  %6.4f  %6.4f  %7.4f  %6.4f%s%s", i + 1, p.candidates, p.removed,
                     p.faces_after, p.t_select, p.t_gather, p.t_kernels, p.t_apply, p.compacted ? "  c" : "",
                     p.streamed ? "  s" : "");
+        if (p.part >= 0) std::printf("  part %d", p.part);
+        std::printf("\n");
       }
     }
   }
@@ -224,6 +229,10 @@ std::function<int()> add_simplify_command(CLI::App& app) {
               "only half-edge collapses (no general re-triangulation once collapses stall)");
   c->add_option("--target-faces", a->target_faces, "stop once the face count is at or below N (0: no target)");
   c->add_option("--max-passes", a->max_passes, "stop after N passes (0: until nothing is removable)");
+  c->add_option("--parts", a->parts,
+                "a surface of 2,000 to 200,000 faces is first simplified in N parts side by side, then as a "
+                "whole (1: as a whole only; the result depends on N, never on --threads)")
+      ->capture_default_str();
   c->add_option("--region", a->regions,
                 "tag faces: NAME=plane:px,py,pz,nx,ny,nz[,tol] | box:x0,y0,z0,x1,y1,z1 |\n"
                 "cylinder:px,py,pz,ax,ay,az,r[,tol] | sphere:cx,cy,cz,r[,tol] | cone:nx,ny,nz,deg\n"

@@ -21,7 +21,7 @@ void apply_collapse(PassState* st, ApplyScope* scope, const Candidate& c, const 
       ++scope->deleted[r];
       ++scope->faces_removed;
     }
-  for (int z = 0; z < n_zones; ++z) st->zones.face[zone_ids[z]] = face[zone_slot[z]].idx();
+  for (int z = 0; z < n_zones; ++z) st->zones->face[zone_ids[z]] = face[zone_slot[z]].idx();
   // the ring, for the grid: surviving slot k becomes (u_j, u_k, u_{k+1}), in this cyclic order
   int u[FEAPREP_MAX_VALENCE];
   Vec3 p[FEAPREP_MAX_VALENCE];

@@ -12,7 +12,7 @@
 
 namespace feaprep {
 
-void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vector<int>& chosen,
+void gather_candidates(const Surface& s, const ErrorZones& zones, const ZoneIndex& index, const std::vector<int>& chosen,
                        const std::vector<std::uint32_t>& allowed, int threads,
                        kernels::HostArray<Mesh::HalfedgeHandle>* ring_scratch, PassCandidates* out,
                        GatherStream* stream) {
@@ -49,7 +49,7 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vec
     const int nf = c.open ? c.n - 1 : c.n;
     for (int k = 0; k < nf; ++k) {
       const int* first = nullptr;
-      nz += zones.zones_on(m.face_handle(h[k]).idx(), &first);
+      nz += index.zones_on(m.face_handle(h[k]).idx(), &first);
     }
     n_zones[i] = nz;
   });
@@ -126,7 +126,7 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vec
     const int nf = c.open ? c.n - 1 : c.n;
     for (int k = 0; k < nf; ++k) {
       const int* first_zone = nullptr;
-      const int cnt = zones.zones_on(m.face_handle(h[k]).idx(), &first_zone);
+      const int cnt = index.zones_on(m.face_handle(h[k]).idx(), &first_zone);
       for (int t = 0; t < cnt; ++t) {
         L.zone_id[z] = first_zone[t];
         L.zone_hint[z++] = static_cast<std::int8_t>(k);

@@ -126,10 +126,10 @@ void compact_pass_state(PassState* st) {
   compact_in_order(st->s, &vmap, &fmap, st->threads);
   const long nv = static_cast<long>(st->s->mesh.n_vertices());
   // per vertex, and per zone its face; each array on its own, side by side
-  std::vector<int>& zone_face = st->zones.face;
+  std::vector<int>& zone_face = st->zones->face;
   parallel_for(7, st->threads, 1, [&](long k) {
     switch (k) {
-      case 0: move_to(&st->zones.of_vertex, vmap, nv); break;
+      case 0: move_to(&st->zones->of_vertex, vmap, nv); break;
       case 1: move_to(&st->stuck, vmap, nv); break;
       case 2: move_to(&st->dirty, vmap, nv); break;
       case 3: move_to(&st->survey.curvature, vmap, nv); break;
@@ -148,8 +148,7 @@ void compact_pass_state(PassState* st) {
     }
   });
   // the zone index's face slots are set again by the next pass
-  st->zones.slot.clear();
-  st->zones.indexed.clear();
+  st->zone_index.clear_slots();
   // the grid's copies name faces by index
   if (st->grid_ready) st->grid.rename(fmap, vmap, static_cast<int>(st->s->mesh.n_faces()), st->threads);
 }

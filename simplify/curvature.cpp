@@ -48,7 +48,8 @@ void prefetch_ring(const Mesh& m, const std::vector<int>& order, long t, long en
 }
 
 void survey_vertices(const Surface& s, const std::vector<int>& vertices, const std::vector<std::uint8_t>& stuck,
-                     std::vector<std::uint8_t>* dirty, bool collapse_boundary, int threads, VertexSurvey* out) {
+                     std::vector<std::uint8_t>* dirty, bool collapse_boundary, int threads, VertexSurvey* out,
+                     const AxisRange& inside) {
   const Mesh& m = s.mesh;
   out->curvature.resize(m.n_vertices(), 0.0);
   out->allowed.resize(m.n_vertices(), 0u);
@@ -73,6 +74,11 @@ void survey_vertices(const Surface& s, const std::vector<int>& vertices, const s
     const OpenMesh::Vec3d pv = m.point(v);
     OpenMesh::Vec3d u[FEAPREP_MAX_VALENCE], nrm[FEAPREP_MAX_VALENCE];
     for (int k = 0; k < n; ++k) u[k] = m.point(m.to_vertex_handle(h[k]));
+    if (inside.bounded()) {
+      bool in = inside.holds(pv[inside.axis]);
+      for (int k = 0; k < n && in; ++k) in = inside.holds(u[k][inside.axis]);
+      if (!in) return;
+    }
     const int nf = open ? n - 1 : n;
     for (int k = 0; k < nf; ++k) {
       nrm[k] = (u[k] - pv) % (u[k + 1 == n ? 0 : k + 1] - pv);

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "simplify/axis_range.h"
 #include "simplify/mesh.h"
 
 namespace feaprep {
@@ -36,7 +37,10 @@ struct VertexSurvey {
 // without collapse_boundary (with it, it may move only along the boundary), at a meeting of
 // more than two regions or of a surface boundary and a region boundary. On a boundary between
 // two regions it may only collapse along that boundary.
+// With `inside` bounded, a vertex whose ring does not lie strictly inside it is locked too (a
+// part of the surface simplified on its own, simplify/parts.cpp).
 void survey_vertices(const Surface& s, const std::vector<int>& vertices, const std::vector<std::uint8_t>& stuck,
-                     std::vector<std::uint8_t>* dirty, bool collapse_boundary, int threads, VertexSurvey* out);
+                     std::vector<std::uint8_t>* dirty, bool collapse_boundary, int threads, VertexSurvey* out,
+                     const AxisRange& inside = {});
 
 }  // namespace feaprep

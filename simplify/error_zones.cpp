@@ -24,32 +24,39 @@ void ErrorZones::init(const Surface& s, const std::vector<double>& radii, int th
   });
 }
 
-void ErrorZones::index_by_face(long n_faces, int threads) {
+void ZoneIndex::by_face(const ErrorZones& zones, long n_faces, int threads, const std::vector<int>* subset) {
   compact = false;
-  const long n_zones = static_cast<long>(face.size());
-  auto face_of = [&](long z, auto&& fn) {
-    if (face[z] >= 0) fn(face[z]);
+  const std::vector<int>& face = zones.face;
+  const long n = subset ? static_cast<long>(subset->size()) : static_cast<long>(face.size());
+  auto zone = [&](long t) { return subset ? (*subset)[t] : static_cast<int>(t); };
+  auto face_of = [&](long t, auto&& fn) {
+    if (face[zone(t)] >= 0) fn(face[zone(t)]);
   };
-  counting_sort_in_parts(n_zones, n_faces, counting_sort_parts(n_zones, threads), threads, face_of, [&](long total) { items.resize(total); },
-                         [&](long at, long z) { items[at] = static_cast<int>(z); }, &start, &next_scratch);
+  counting_sort_in_parts(n, n_faces, counting_sort_parts(n, threads), threads, face_of,
+                         [&](long total) { items.resize(total); }, [&](long at, long t) { items[at] = zone(t); },
+                         &start, &next_scratch);
 }
 
-void ErrorZones::index_faces(const std::vector<int>& faces, long n_faces, int threads) {
+void ZoneIndex::faces(const ErrorZones& zones, const std::vector<int>& faces, long n_faces, int threads,
+                      const std::vector<int>* subset) {
   compact = true;
   slot.resize(n_faces, -1);
   for (int f : indexed) slot[f] = -1;  // the last pass's set
   indexed.clear();
   for (int f : faces)
     if (slot[f] < 0) slot[f] = static_cast<int>(indexed.size()), indexed.push_back(f);
-  const size_t n = indexed.size();
+  const long n_slots = static_cast<long>(indexed.size());
   // every late pass reads the whole zone table here: in parts side by side
-  const long n_zones = static_cast<long>(face.size());
-  auto slot_of = [&](long z, auto&& fn) {
-    if (face[z] >= 0 && slot[face[z]] >= 0) fn(slot[face[z]]);
+  const std::vector<int>& face = zones.face;
+  const long n = subset ? static_cast<long>(subset->size()) : static_cast<long>(face.size());
+  auto zone = [&](long t) { return subset ? (*subset)[t] : static_cast<int>(t); };
+  auto slot_of = [&](long t, auto&& fn) {
+    const int f = face[zone(t)];
+    if (f >= 0 && slot[f] >= 0) fn(slot[f]);
   };
-  counting_sort_in_parts(n_zones, static_cast<long>(n), counting_sort_parts(n_zones, threads), threads,
-                         slot_of, [&](long total) { items.resize(total); },
-                         [&](long at, long z) { items[at] = static_cast<int>(z); }, &start, &next_scratch);
+  counting_sort_in_parts(n, n_slots, counting_sort_parts(n, threads), threads, slot_of,
+                         [&](long total) { items.resize(total); }, [&](long at, long t) { items[at] = zone(t); },
+                         &start, &next_scratch);
 }
 
 double max_zone_use(const Mesh& m, const ErrorZones& zones, int threads) {

@@ -26,24 +26,34 @@ struct ErrorZones {
   OpenMesh::Vec3d center(int z) const { return {sphere[4 * z], sphere[4 * z + 1], sphere[4 * z + 2]}; }
   double radius(int z) const { return sphere[4 * z + 3]; }
 
-  // Faces -> active zones, rebuilt once per pass (CSR). Early passes, whose candidates touch
-  // most faces, index every face: the zones of face f, in increasing order, are
-  // items[start[f] .. start[f+1]). Late passes (a few candidates on a part that still numbers
-  // 1.7 million faces) index only the faces they need, through compact slots: s = slot[f],
-  // -1 for a face outside the set.
+  void init(const Surface& s, const std::vector<double>& radii, int threads);
+};
+
+// Faces -> active zones, rebuilt once per pass (CSR). Early passes, whose candidates touch
+// most faces, index every face: the zones of face f, in increasing order, are
+// items[start[f] .. start[f+1]). Late passes (a few candidates on a part that still numbers
+// 1.7 million faces) index only the faces they need, through compact slots: s = slot[f],
+// -1 for a face outside the set. A part of the surface simplified on its own (simplify/parts.cpp)
+// indexes only its own zones (`subset`: zone ids, ascending); the others none.
+struct ZoneIndex {
   std::vector<int> slot, start, items, indexed;
   std::vector<std::vector<int>> next_scratch;  // the indexes' counting sort
   bool compact = false;
 
-  void init(const Surface& s, const std::vector<double>& radii, int threads);
-  void index_by_face(long n_faces, int threads);                     // every face
-  void index_faces(const std::vector<int>& faces, long n_faces, int threads);  // these faces only
+  void by_face(const ErrorZones& zones, long n_faces, int threads, const std::vector<int>* subset = nullptr);
+  void faces(const ErrorZones& zones, const std::vector<int>& faces, long n_faces, int threads,
+             const std::vector<int>* subset = nullptr);
   int zones_on(int f, const int** first) const {
     const int s = !compact ? (f + 1 < static_cast<int>(start.size()) ? f : -1)
                            : (f < static_cast<int>(slot.size()) ? slot[f] : -1);
     if (s < 0) { *first = nullptr; return 0; }
     *first = items.data() + start[s];
     return start[s + 1] - start[s];
+  }
+  // forget the face slots (the mesh was compacted: faces renamed)
+  void clear_slots() {
+    slot.clear();
+    indexed.clear();
   }
 };
 

@@ -112,7 +112,7 @@ GeneralOutcome try_general_removal(PassState* st, ApplyScope* scope, const Simpl
   fp_tri tri[FEAPREP_MAX_VALENCE];
   for (int t = 0; t < tr.count; ++t) tri[t] = fp_tri_make(u[tr.tri[t][0]], u[tr.tri[t][1]], u[tr.tri[t][2]]);
   for (int z = 0; z < n_zones; ++z) {
-    const double* s = &st->zones.sphere[4 * static_cast<size_t>(zone_ids[z])];
+    const double* s = &st->zones->sphere[4 * static_cast<size_t>(zone_ids[z])];
     const real3 ctr = v_make(s[0], s[1], s[2]);
     int best = -1;
     double best_d2 = 0;
@@ -162,7 +162,7 @@ GeneralOutcome try_general_removal(PassState* st, ApplyScope* scope, const Simpl
     m.property(st->s->original_face, made[t]) = origin_of[tr.tri[t][0]];
     if (st->grid_ready) st->grid.add(m, made[t], scope->pool);
   }
-  for (int z = 0; z < n_zones; ++z) st->zones.face[zone_ids[z]] = made[zt[z]].idx();
+  for (int z = 0; z < n_zones; ++z) st->zones->face[zone_ids[z]] = made[zt[z]].idx();
   scope->delta += dv;
   scope->quota[region] -= 2;
   scope->deleted[region] += 2;

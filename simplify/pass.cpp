@@ -370,7 +370,7 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
                                 [&](int i) { return m.status(Mesh::VertexHandle(i)).deleted(); }),
                  st->live.end());
   VertexSurvey& survey = st->survey;
-  survey_vertices(s, st->live, st->stuck, &st->dirty, options.collapse_boundary, st->threads, &survey);
+  survey_vertices(s, st->live, st->stuck, &st->dirty, options.collapse_boundary, st->threads, &survey, st->inside);
   const std::vector<int> chosen = greedy_independent_set(m, survey.curvature, survey.eligible, &st->blocked, st->threads);
   res.candidates = static_cast<long>(chosen.size());
   res.t_select = seconds_since(t0);
@@ -383,9 +383,9 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
     ring_faces.reserve(8 * chosen.size());
     for (int v : chosen)
       for (auto f : m.vf_range(Mesh::VertexHandle(v))) ring_faces.push_back(f.idx());
-    st->zones.index_faces(ring_faces, static_cast<long>(m.n_faces()), st->threads);
+    st->zone_index.faces(*st->zones, ring_faces, static_cast<long>(m.n_faces()), st->threads, st->own_zones);
   } else {
-    st->zones.index_by_face(static_cast<long>(m.n_faces()), st->threads);
+    st->zone_index.by_face(*st->zones, static_cast<long>(m.n_faces()), st->threads, st->own_zones);
   }
   PassCandidates& pc = st->candidates;
   const kernels::ZoneTable& table = st->table;
@@ -403,7 +403,7 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
     long begin() override { return stretch = backend->begin_stream(layout, table, eval); }
     void filled(long g0, long g1) override { backend->stream_filled(g0, g1); }
   } to_backend(backend, &pc.layout, table, st->eval);
-  gather_candidates(s, st->zones, chosen, survey.allowed, st->threads, &st->ring_scratch, &pc, &to_backend);
+  gather_candidates(s, *st->zones, st->zone_index, chosen, survey.allowed, st->threads, &st->ring_scratch, &pc, &to_backend);
   res.t_gather = seconds_since(t0);
 
   // 3. kernels

@@ -11,6 +11,7 @@
 #include "kernels/backend.h"
 #include "simplify/criteria/self_intersection.h"
 #include "simplify/criteria/volume_budget.h"
+#include "simplify/axis_range.h"
 #include "simplify/curvature.h"
 #include "simplify/error_zones.h"
 #include "simplify/mesh.h"
@@ -49,7 +50,14 @@ struct PassCandidates {
 // What lives across passes.
 struct PassState {
   Surface* s = nullptr;
-  ErrorZones zones;
+  ErrorZones* zones = nullptr;     // the run's zones (shared by the parts of a split run)
+  ZoneIndex zone_index;            // faces -> zones, this pass's
+  // A part of the surface on its own (parts.cpp): its zones (ascending; null = every zone),
+  // the stretch its candidates' rings must lie in, and the faces its grid keeps (per face: it
+  // reaches into the part's stretch; null = every face).
+  const std::vector<int>* own_zones = nullptr;
+  AxisRange inside;
+  const std::uint8_t* grid_faces = nullptr;
   kernels::ZoneTable table;  // zones.sphere for the backend, set once per run
   // The grid of faces for the intersection tests; built on demand (see query_grid), so that a
   // pass whose candidates are all flat never builds it, and one that starts with the flat ones
@@ -78,7 +86,7 @@ struct PassState {
   // Never called while two scopes run side by side (run_pass builds it before).
   FaceGrid& query_grid() {
     if (!grid_ready) {
-      grid.build(s->mesh, 2 * live_faces + 4096, threads);
+      grid.build(s->mesh, 2 * live_faces + 4096, threads, grid_faces);
       grid_ready = true;
     }
     return grid;
@@ -127,7 +135,7 @@ struct GatherStream {
   virtual long begin() = 0;
   virtual void filled(long g0, long g1) = 0;
 };
-void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vector<int>& chosen,
+void gather_candidates(const Surface& s, const ErrorZones& zones, const ZoneIndex& index, const std::vector<int>& chosen,
                        const std::vector<std::uint32_t>& allowed, int threads,
                        kernels::HostArray<Mesh::HalfedgeHandle>* ring_scratch, PassCandidates* out,
                        GatherStream* stream = nullptr);

@@ -9,6 +9,7 @@
 
 #include "common/error.h"
 #include "common/parallel_for.h"
+#include "simplify/parts.h"
 #include "simplify/pass.h"
 
 namespace feaprep {
@@ -42,6 +43,10 @@ bool SimplifyOptions::is_valid(std::string* why) const {
   if (target_faces < 0) return no("target_faces = " + std::to_string(target_faces) + ": must be >= 0");
   if (!(compact_below >= 0 && compact_below <= 1))
     return no("compact_below = " + std::to_string(compact_below) + ": must be in [0, 1]");
+  if (parts < 1 || parts > 64) return no("parts = " + std::to_string(parts) + ": must be in 1 .. 64");
+  if (parts_min_faces < 0 || parts_max_faces < parts_min_faces)
+    return no("parts_min_faces = " + std::to_string(parts_min_faces) + ", parts_max_faces = " +
+              std::to_string(parts_max_faces) + ": must be 0 <= min <= max");
   if (max_passes < 0) return no("max_passes = " + std::to_string(max_passes) + ": must be >= 0");
   if (threads < 0) return no("threads = " + std::to_string(threads) + ": must be >= 0");
   return true;
@@ -136,9 +141,11 @@ SimplifySummary simplify(Surface* s, const std::vector<double>& radii, const Sim
   PassState st;
   st.s = s;
   st.threads = resolve_threads(options.threads);
-  st.zones.init(*s, radii, st.threads);
-  st.table.sphere = st.zones.sphere.data();
-  st.table.count = static_cast<long>(st.zones.sphere.size() / 4);
+  ErrorZones zones;
+  zones.init(*s, radii, st.threads);
+  st.zones = &zones;
+  st.table.sphere = zones.sphere.data();
+  st.table.count = static_cast<long>(zones.sphere.size() / 4);
   backend->start_run(st.table);
   st.live_faces = sum.faces_in;
   for (auto v : m.vertices()) st.live.push_back(v.idx());
@@ -163,6 +170,7 @@ SimplifySummary simplify(Surface* s, const std::vector<double>& radii, const Sim
   sum.radius_min = *std::min_element(radii.begin(), radii.end());
   sum.radius_max = *std::max_element(radii.begin(), radii.end());
 
+  simplify_in_parts(&st, options, backend, &sum);
   for (;;) {
     if (options.max_passes > 0 && sum.passes >= options.max_passes) {
       sum.termination = Termination::PassLimit;
@@ -210,7 +218,7 @@ SimplifySummary simplify(Surface* s, const std::vector<double>& radii, const Sim
   sum.backend = backend->name();
   sum.device = backend->device();
   sum.backend_notice = backend->notice();
-  sum.max_zone_use = max_zone_use(m, st.zones, st.threads);
+  sum.max_zone_use = max_zone_use(m, zones, st.threads);
   compact_surface(s);
   sum.faces_out = static_cast<long>(m.n_faces());
   sum.vertices_out = static_cast<long>(m.n_vertices());
@@ -234,7 +242,9 @@ std::string SimplifySummary::full() const {
     << " threads)\n"
     << "  faces     " << faces_in << " -> " << faces_out << "\n"
     << "  vertices  " << vertices_in << " -> " << vertices_out << "\n"
-    << "  passes    " << passes << " (" << to_string(termination) << "; mesh compacted " << compactions
+    << "  passes    " << passes
+    << (parts > 0 ? " after " + std::to_string(passes_in_parts) + " in " + std::to_string(parts) + " parts side by side" : std::string())
+    << " (" << to_string(termination) << "; mesh compacted " << compactions
     << (compactions == 1 ? " time, " : " times, ") << t_compact << " s"
     << (passes_streamed > 0 ? "; kernels streamed in " + std::to_string(passes_streamed) : std::string()) << ")\n"
     << "  removed   " << half_edge_removals << " by half-edge collapse, " << general_removals

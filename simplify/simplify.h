@@ -53,6 +53,14 @@ struct SimplifyOptions {
   // slower to walk. The result does not depend on it, only the time. 0: never.
   double compact_below = 0.5;
 
+  // A small surface is first simplified in `parts` stretches across its longest axis, side by
+  // side (simplify/parts.cpp: its passes are too short to share between threads otherwise),
+  // then as a whole. Only for surfaces of parts_min_faces .. parts_max_faces faces, and not
+  // with a target face count or a pass limit. The result depends on these, never on the
+  // thread count. parts = 1: never.
+  int parts = 2;
+  long parts_min_faces = 2000, parts_max_faces = 200000;
+
   long target_faces = 0;  // stop once the face count is at or below this; 0 = no target
   int max_passes = 0;     // 0 = until a pass removes nothing
   int threads = 0;        // CPU threads; 0 = all hardware threads
@@ -71,6 +79,7 @@ struct PassRecord {
   bool compacted = false;  // the pass began by compacting the mesh (SimplifyOptions::compact_below)
   double t_select = 0, t_gather = 0, t_kernels = 0, t_apply = 0;
   bool streamed = false;  // the kernels began while the host gathered (Backend::begin_stream)
+  int part = -1;          // the part it ran on (simplify/parts.cpp); -1: the whole surface
 };
 
 struct SimplifySummary {
@@ -78,7 +87,10 @@ struct SimplifySummary {
   std::string device;          // the OpenCL device ("" on the CPU)
   std::string backend_notice;  // why the backend fell back to the CPU during the run, if it did
   int threads_requested = 0, threads_used = -1;
-  int passes = 0;
+  int passes = 0;          // passes over the whole surface
+  int parts = 0;           // parts simplified side by side first (0: none; SimplifyOptions::parts)
+  int passes_in_parts = 0; // their passes, all parts together
+  double t_parts = 0;      // their wall time (the phase times add up the parts' times)
   int compactions = 0;     // times the mesh was compacted between passes (compact_below)
   int passes_streamed = 0; // passes whose kernels began while the host gathered (OpenCL on a GPU)
   double t_compact = 0;    // their time (part of t_select)

@@ -309,7 +309,7 @@ BoxedFace FaceGrid::boxed(int face, const Vec3& a, const Vec3& b, const Vec3& c)
   return boxed_from(face, quantize(x[0], x[1]));
 }
 
-void FaceGrid::build(const Mesh& m, long max_cells, int threads) {
+void FaceGrid::build(const Mesh& m, long max_cells, int threads, const std::uint8_t* keep) {
   // boxes of the live faces (in parallel, in face order); the cell is about their mean extent.
   // The buffers are kept across builds: a first build on a large part fills 100 MB, and
   // allocating and zeroing that again each time costs more than filling it.
@@ -319,6 +319,7 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads) {
   counting_sort_in_parts(
       n_slots, 1, counting_sort_parts(n_slots, threads), threads,
       [&](long f, auto&& fn) {
+        if (keep && !keep[f]) return;
         if (!m.status(Mesh::FaceHandle(static_cast<int>(f))).deleted()) fn(0);
       },
       [&](long total) { live.resize(total); }, [&](long at, long f) { live[at] = static_cast<int>(f); }, &live_start_,

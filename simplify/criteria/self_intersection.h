@@ -133,7 +133,10 @@ class FaceGrid {
 
   // Indexes every live face of m in cells of about the mean face extent (enlarged so that the
   // grid has at most about max_cells cells).
-  void build(const Mesh& m, long max_cells, int threads);
+  // With `keep`, only the faces f with keep[f] != 0 (their status is read only for those: a
+  // part of the surface simplified beside others keeps the faces that reach into its stretch,
+  // while the others change theirs, simplify/parts.cpp).
+  void build(const Mesh& m, long max_cells, int threads, const std::uint8_t* keep = nullptr);
   // [lo, hi] in the grid's quanta (clamped to the grid: a box beyond an end keeps touching that
   // end, so overlaps are never lost).
   QBox quantize(const Vec3& lo, const Vec3& hi) const;

@@ -218,6 +218,9 @@ void bm_ours(benchmark::State& state, std::string path, std::string backend_kind
     state.counters["t_apply"] = sum.t_apply;
     state.counters["t_general"] = sum.t_general;
     state.counters["t_total"] = sum.t_total;
+    state.counters["parts"] = sum.parts;
+    state.counters["passes_in_parts"] = sum.passes_in_parts;
+    state.counters["t_parts"] = sum.t_parts;
     if (sum.faces_out != static_cast<long>(state.counters["faces_out"]))
       skip(state, "ours: summary faces_out " + std::to_string(sum.faces_out) +
                       " differs from the surface's " +

@@ -76,11 +76,14 @@ TEST(CliOpenCl, BatchesForASmallDeviceGiveTheSameMesh) {
 TEST(CliOpenCl, StreamedPassesGiveTheSameMesh) {
   FEAPREP_NEED_OPENCL(FEAPREP_EXE);
   ScratchDir d;
-  const std::string reference = cpu_mesh(d);
+  // the passes over the whole surface only (--parts 1), whose sizes are known
+  const RunResult cpu = simplify(d, "cpu1.off", "--backend cpu --parts 1");
+  ASSERT_EQ(cpu.exit_code, 0) << cpu.err;
+  const std::string reference = slurp(d / "cpu1.off");
   // stretches of 400 candidates: fandisk's first passes (1,622, 1,290, 959, 683 and 530
   // candidates) are handed to the device in 5, 4, 3, 2 and 2 stretches as the host fills them,
   // through the backend's own buffers (PoCL works in place unless asked to stream)
-  const RunResult r = simplify(d, "cl.off", "--backend opencl", "FEAPREP_OPENCL_STREAM=400");
+  const RunResult r = simplify(d, "cl.off", "--backend opencl --parts 1", "FEAPREP_OPENCL_STREAM=400");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err, "");
   const auto j = nlohmann::json::parse(r.out);
@@ -89,7 +92,7 @@ TEST(CliOpenCl, StreamedPassesGiveTheSameMesh) {
   EXPECT_TRUE(slurp(d / "cl.off") == reference) << "streamed passes differ from cpu";
   // a pass that does not fit the device's buffers in one batch is not streamed: batches instead
   const RunResult small =
-      simplify(d, "cl.off", "--backend opencl", "FEAPREP_OPENCL_STREAM=400 FEAPREP_OPENCL_MAX_BUFFER_BYTES=210000");
+      simplify(d, "cl.off", "--backend opencl --parts 1", "FEAPREP_OPENCL_STREAM=400 FEAPREP_OPENCL_MAX_BUFFER_BYTES=210000");
   ASSERT_EQ(small.exit_code, 0) << small.err;
   EXPECT_EQ(small.err, "");
   EXPECT_LT(nlohmann::json::parse(small.out)["passes_streamed"].get<int>(), 5);

@@ -190,7 +190,7 @@ TEST_P(Invariants, HoldWithOpenClInDoubleAndFloat) {
   const std::string simplify = quote(FEAPREP_EXE) + " simplify " + quote(in) + " " + zone_args + " --volume-tol " +
                                c.volume + " --json ";
   std::map<std::string, std::string> mesh;
-  // "streamed": double, on the backend's own buffers, each pass of more than 1,000 candidates
+  // "streamed": double, on the backend's own buffers, each pass of more than 500 candidates
   // handed to the device in stretches as the host gathers it (a GPU's way; PoCL works in place)
   const char* kStreamed = "opencl --opencl-precision double streamed";
   for (const char* backend : {"cpu", "opencl --opencl-precision double", kStreamed, "opencl --opencl-precision float"}) {
@@ -198,14 +198,15 @@ TEST_P(Invariants, HoldWithOpenClInDoubleAndFloat) {
     const bool streamed = std::string(backend) == kStreamed;
     const std::string args = streamed ? "opencl --opencl-precision double" : backend;
     const RunResult r =
-        run((streamed ? "FEAPREP_OPENCL_STREAM=1000 " : "") + simplify + "--backend " + args + " " + quote(out));
+        run((streamed ? "FEAPREP_OPENCL_STREAM=500 " : "") + simplify + "--backend " + args + " " + quote(out));
     ASSERT_EQ(r.exit_code, 0) << backend << ": " << r.err;
     EXPECT_EQ(r.err, "") << backend << ": no fallback notice expected";
     const auto summary = nlohmann::json::parse(r.out);
     if (std::string(backend) != "cpu") {
       EXPECT_EQ(summary["backend"], "opencl");
       EXPECT_EQ(summary["backend_notice"], "");
-      // a part of 10,000 faces or more has a first pass of more than 1,000 candidates
+      // a part of 10,000 faces or more has a first pass of more than 500 candidates (in each
+      // half too, when it is simplified in two first: simplify/parts.cpp)
       const int n_streamed = summary["passes_streamed"].get<int>();
       if (!streamed) {
         EXPECT_EQ(n_streamed, 0);

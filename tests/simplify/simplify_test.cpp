@@ -271,6 +271,73 @@ TEST(Simplify, InvalidOptionsNameTheField) {
   EXPECT_THROW(resolve_radii(o, 3, 1.0), Error);
 }
 
+// The parts side by side (simplify/parts.cpp): on fandisk (12,946 faces) the two halves run
+// first and the whole surface after; the mesh is the same on 1 and 2 threads, every zone holds,
+// the counts add up (each removal takes one vertex and two faces of a closed surface), and
+// --parts 1 (no parts) is a run of its own, within the same guarantees.
+TEST(Simplify, PartsSideBySideThenTheWhole) {
+  SimplifyOptions o;
+  o.volume_tol = 1.0;
+  std::vector<std::vector<std::array<int, 3>>> meshes;
+  for (int threads : {1, 2}) {
+    o.threads = threads;
+    Loaded l;
+    load(part("tests/data/parts/fandisk.obj"), o, &l);
+    const SimplifySummary s = run_simplify(&l, o);
+    EXPECT_EQ(s.parts, 2);
+    EXPECT_GT(s.passes_in_parts, 2);
+    EXPECT_GT(s.passes, 0);  // the vertices near the cut are left to the whole surface
+    EXPECT_LE(s.max_zone_use, 1.0);
+    EXPECT_LE(s.faces_out, 120);
+    EXPECT_EQ(s.half_edge_removals + s.general_removals, s.vertices_in - s.vertices_out);
+    EXPECT_EQ(s.faces_in - s.faces_out, 2 * (s.vertices_in - s.vertices_out));
+    long in_parts = 0;
+    for (const PassRecord& p : s.pass_log) in_parts += p.part >= 0;
+    EXPECT_EQ(in_parts, s.passes_in_parts);
+    EXPECT_EQ(static_cast<long>(s.pass_log.size()), s.passes_in_parts + s.passes);
+    std::vector<std::array<int, 3>> faces;
+    for (auto f : l.s.mesh.faces()) {
+      std::array<int, 3> t;
+      int k = 0;
+      for (auto v : l.s.mesh.fv_range(f)) t[k++] = l.s.mesh.property(l.s.original_vertex, v);
+      faces.push_back(t);
+    }
+    meshes.push_back(faces);
+  }
+  EXPECT_EQ(meshes[0], meshes[1]) << "the parts' result depends on the thread count";
+
+  o.parts = 1;
+  Loaded whole;
+  load(part("tests/data/parts/fandisk.obj"), o, &whole);
+  const SimplifySummary w = run_simplify(&whole, o);
+  EXPECT_EQ(w.parts, 0);
+  EXPECT_EQ(w.passes_in_parts, 0);
+  EXPECT_LE(w.max_zone_use, 1.0);
+
+  // outside the sizes, or with a pass limit or a target, the surface is simplified as a whole
+  o.parts = 2;
+  o.parts_max_faces = 10000;
+  Loaded big;
+  load(part("tests/data/parts/fandisk.obj"), o, &big);
+  EXPECT_EQ(run_simplify(&big, o).parts, 0);
+  o.parts_max_faces = SimplifyOptions{}.parts_max_faces;
+  o.max_passes = 3;
+  Loaded limited;
+  load(part("tests/data/parts/fandisk.obj"), o, &limited);
+  EXPECT_EQ(run_simplify(&limited, o).parts, 0);
+
+  std::string why;
+  o = SimplifyOptions{};
+  o.parts = 0;
+  EXPECT_FALSE(o.is_valid(&why));
+  EXPECT_NE(why.find("parts"), std::string::npos);
+  o = SimplifyOptions{};
+  o.parts_min_faces = 10;
+  o.parts_max_faces = 5;
+  EXPECT_FALSE(o.is_valid(&why));
+  EXPECT_NE(why.find("parts_max_faces"), std::string::npos);
+}
+
 // collapse_halfedge against OpenMesh's Mesh::collapse: the same collapses on two copies leave
 // every connectivity array and status flag the same, on a closed part and on an open one
 // (boundary vertices and boundary half-edges collapsed too).

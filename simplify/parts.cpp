@@ -1,0 +1,192 @@
+// parts.cpp: a small surface simplified first in parts side by side (parts.h).
+//
+// A pass on a small surface (fandisk's first has 1,622 candidates, its tenth 102) is a dozen
+// steps too short to share between threads: on two threads fandisk took 0.7 x its one-thread
+// time, not 0.5 x. So the surface is first cut into stretches across its longest axis, and each
+// part runs whole passes on its own (survey, independent set, gather, kernels, apply), one
+// thread each. A part removes only vertices whose ring lies strictly inside its stretch, a
+// margin away from the cuts; such a removal reads and writes only that ring, so parts never
+// touch the same vertex or face. Each keeps its own grid of the faces that reach into its
+// stretch (the faces across a cut are never changed by either part), its own zone index (the
+// zones it has taken up), and a 1/k share of the volume budget. The vertices near a cut are
+// left to the passes over the whole surface that follow.
+// The cuts depend on the surface only, and each part's passes run in its own order, so the
+// result is the same on any number of threads and on any backend.
+#include "simplify/parts.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+#include "common/parallel_for.h"
+
+namespace feaprep {
+namespace {
+
+// One part's state and books.
+struct Part {
+  PassState st;
+  std::vector<int> own_zones;  // ascending
+  std::vector<std::uint8_t> faces;  // per face: it reaches into the part's stretch
+  std::vector<PassResult> passes;
+  std::vector<long> faces_after;  // the part's faces after each pass (those across a cut included)
+  long faces_at_start = 0, vertices_at_start = 0;
+  double volume_change = 0;
+};
+
+// The cuts: k - 1 positions along `axis` at the quantiles of the live vertices' coordinates,
+// each midway between two distinct coordinates (a CAD part's plane across the axis holds
+// thousands of vertices at one coordinate: a cut through it would leave all of them near it).
+std::vector<double> place_cuts(const Mesh& m, const std::vector<int>& live, int axis, int k) {
+  std::vector<double> x;
+  x.reserve(live.size());
+  for (int v : live) x.push_back(m.point(Mesh::VertexHandle(v))[axis]);
+  std::sort(x.begin(), x.end());
+  std::vector<double> cuts;
+  for (int p = 1; p < k; ++p) {
+    const size_t q = x.size() * p / k;
+    const auto above = std::upper_bound(x.begin() + q, x.end(), x[q]);
+    if (above == x.end()) continue;
+    const double c = 0.5 * (x[q] + *above);
+    if (cuts.empty() || c > cuts.back()) cuts.push_back(c);
+  }
+  return cuts;
+}
+
+}  // namespace
+
+void simplify_in_parts(PassState* whole, const SimplifyOptions& options, kernels::Backend* backend,
+                       SimplifySummary* sum) {
+  if (options.parts < 2 || options.target_faces > 0 || options.max_passes > 0) return;
+  if (whole->live_faces < options.parts_min_faces || whole->live_faces > options.parts_max_faces) return;
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  Surface& s = *whole->s;
+  const Mesh& m = s.mesh;
+  const long nv = static_cast<long>(m.n_vertices());
+
+  // the longest axis of the live vertices' box
+  Vec3 lo(INFINITY, INFINITY, INFINITY), hi(-INFINITY, -INFINITY, -INFINITY);
+  for (int v : whole->live) {
+    lo.minimize(m.point(Mesh::VertexHandle(v)));
+    hi.maximize(m.point(Mesh::VertexHandle(v)));
+  }
+  const Vec3 ext = hi - lo;
+  const int axis = ext[0] >= ext[1] && ext[0] >= ext[2] ? 0 : (ext[1] >= ext[2] ? 1 : 2);
+  const std::vector<double> cuts = place_cuts(m, whole->live, axis, options.parts);
+  if (cuts.empty()) return;
+  const int k = static_cast<int>(cuts.size()) + 1;
+  // Rings stay this far from a cut: far more than the intersection test's tolerance, so a
+  // face one part changes never comes within it of another part's new faces.
+  const double margin = 1e4 * whole->eps;
+
+  // Side by side on the CPU backend, one thread and a backend of its own each; in order on
+  // any other (an OpenCL queue is the device's), with all threads.
+  std::vector<std::unique_ptr<kernels::Backend>> own(k);
+  bool side_by_side = whole->threads > 1;
+  for (int p = 0; p < k && side_by_side; ++p) side_by_side = (own[p] = backend->single_threaded()) != nullptr;
+  SimplifyOptions part_options = options;
+  part_options.compact_below = 0;  // compacting renames every vertex and face: not inside a part
+
+  std::vector<Part> parts(k);
+  for (int p = 0; p < k; ++p) {
+    Part& P = parts[p];
+    PassState& ps = P.st;
+    const double a = p == 0 ? -INFINITY : cuts[p - 1], b = p == k - 1 ? INFINITY : cuts[p];
+    ps.s = whole->s;
+    ps.zones = whole->zones;
+    ps.table = whole->table;
+    ps.own_zones = &P.own_zones;
+    ps.inside = {axis, a + margin, b - margin};
+    ps.grid_faces = nullptr;  // set below, once the faces are counted
+    ps.volume.budget = whole->volume.budget / k;
+    ps.eval = whole->eval;
+    ps.eps = whole->eps;
+    ps.closed = whole->closed;
+    ps.threads = side_by_side ? 1 : whole->threads;
+    ps.stuck.assign(nv, 0);
+    ps.dirty.assign(nv, 1);
+    ps.blocked.assign(nv, 0);
+    for (int v : whole->live)
+      if (ps.inside.holds(m.point(Mesh::VertexHandle(v))[axis])) ps.live.push_back(v);
+    ps.live_vertices = static_cast<long>(ps.live.size());
+    // the faces that reach into the stretch: the part's live faces (a region's last face may
+    // be one across a cut, counted in both parts: it stays, as no part changes it)
+    // (a face that a part changes lies inside its stretch before and after: the flags hold)
+    ps.region_faces.assign(whole->region_faces.size(), 0);
+    P.faces.assign(m.n_faces(), 0);
+    for (auto f : m.faces()) {
+      double flo = INFINITY, fhi = -INFINITY;
+      for (auto v : m.fv_range(f)) {
+        flo = std::min(flo, m.point(v)[axis]);
+        fhi = std::max(fhi, m.point(v)[axis]);
+      }
+      if (fhi < a || flo > b) continue;
+      P.faces[f.idx()] = 1;
+      ++ps.region_faces[m.property(s.region, f)];
+      ++ps.live_faces;
+    }
+    ps.grid_faces = P.faces.data();
+    P.faces_at_start = ps.live_faces;
+    P.vertices_at_start = ps.live_vertices;
+  }
+
+  parallel_for(k, side_by_side ? whole->threads : 1, 1, [&](long p) {
+    Part& P = parts[p];
+    kernels::Backend* b = side_by_side ? own[p].get() : backend;
+    if (side_by_side) b->start_run(whole->table);
+    for (;;) {
+      const long before = P.st.live_vertices;
+      const PassResult r = run_pass(&P.st, part_options, b);
+      P.passes.push_back(r);
+      P.faces_after.push_back(P.st.live_faces);
+      // the zones taken up by this pass's removals join the part's index
+      const size_t had = P.own_zones.size();
+      for (const Candidate& c : P.st.candidates.list)
+        if (m.status(c.v).deleted()) P.own_zones.push_back(whole->zones->of_vertex[c.v.idx()]);
+      std::sort(P.own_zones.begin() + had, P.own_zones.end());
+      std::inplace_merge(P.own_zones.begin(), P.own_zones.begin() + had, P.own_zones.end());
+      // stop where the whole surface's passes would start on general removal (simplify.cpp)
+      if (r.removed() == 0 ||
+          (options.general_removal && r.half_edge < options.general_removal_start * before))
+        break;
+    }
+  });
+
+  // the books: the parts' removals, volume and passes
+  for (Part& P : parts) {
+    whole->volume.add(P.st.volume.change);
+    whole->live_faces -= P.faces_at_start - P.st.live_faces;
+    whole->live_vertices -= P.vertices_at_start - P.st.live_vertices;
+    for (size_t i = 0; i < P.passes.size(); ++i) {
+      const PassResult& r = P.passes[i];
+      sum->passes_in_parts += 1;
+      sum->half_edge_removals += r.half_edge;
+      sum->general_removals += r.general;
+      sum->rejected_kernel += r.rejected_kernel;
+      sum->rejected_volume += r.rejected_volume;
+      sum->rejected_topology += r.rejected_topology;
+      sum->rejected_intersection += r.rejected_intersection;
+      sum->t_select += r.t_select;
+      sum->t_gather += r.t_gather;
+      sum->t_kernels += r.t_kernels;
+      sum->t_apply += r.t_apply;
+      sum->t_general += r.t_general;
+      sum->passes_streamed += r.streamed ? 1 : 0;
+      sum->pass_log.push_back({r.candidates, r.removed(), P.faces_after[i], false, r.t_select, r.t_gather, r.t_kernels,
+                               r.t_apply + r.t_general, r.streamed, static_cast<int>(&P - parts.data())});
+    }
+  }
+  // (the whole's live list is swept of the removed vertices by its next pass)
+  whole->region_faces.assign(whole->region_faces.size(), 0);
+  for (auto f : m.faces())
+    if (!m.status(f).deleted()) ++whole->region_faces[m.property(s.region, f)];
+  std::fill(whole->stuck.begin(), whole->stuck.end(), 0);
+  whole->dirty.assign(nv, 1);
+  whole->grid_ready = false;
+  sum->parts = k;
+  sum->t_parts = std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+}  // namespace feaprep
