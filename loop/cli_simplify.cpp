@@ -230,7 +230,7 @@ std::function<int()> add_simplify_command(CLI::App& app) {
   c->add_option("--target-faces", a->target_faces, "stop once the face count is at or below N (0: no target)");
   c->add_option("--max-passes", a->max_passes, "stop after N passes (0: until nothing is removable)");
   c->add_option("--parts", a->parts,
-                "a surface of 2,000 to 200,000 faces is first simplified in N parts side by side, then as a "
+                "a surface of 2,000 to 50,000 faces is first simplified in N parts side by side, then as a "
                 "whole (1: as a whole only; the result depends on N, never on --threads)")
       ->capture_default_str();
   c->add_option("--region", a->regions,

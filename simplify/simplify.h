@@ -57,9 +57,10 @@ struct SimplifyOptions {
   // side (simplify/parts.cpp: its passes are too short to share between threads otherwise),
   // then as a whole. Only for surfaces of parts_min_faces .. parts_max_faces faces, and not
   // with a target face count or a pass limit. The result depends on these, never on the
-  // thread count. parts = 1: never.
+  // thread count. parts = 1: never. Larger surfaces have passes large enough to apply in up to
+  // 8 slabs side by side (pass.cpp), which two parts would hold to two threads.
   int parts = 2;
-  long parts_min_faces = 2000, parts_max_faces = 200000;
+  long parts_min_faces = 2000, parts_max_faces = 50000;
 
   long target_faces = 0;  // stop once the face count is at or below this; 0 = no target
   int max_passes = 0;     // 0 = until a pass removes nothing

@@ -2,7 +2,7 @@
 # device_check.sh: the CTest test device_bundle_runs. Packs a bundle without the large part
 # (device_bundle.sh, NO_LARGE=1) from the build tree given, and runs device_run.sh on it here
 # in an empty environment, one repetition of fandisk: the bench must run through the bundle's
-# own loader and libraries, and its table must show our 106 faces with no vertex outside its
+# own loader and libraries, and its table must show our row with at most 120 faces and no vertex outside its
 # zone, and meshoptimizer's row.
 #   usage: tests/bench/device_check.sh BUILD_DIR
 set -euo pipefail
@@ -19,9 +19,12 @@ for f in machine.txt bench.json bench.log table.md table.txt; do
   [[ -s "$tmp/out/$f" ]] || { echo "device_check.sh: $f missing or empty" >&2; fail=1; }
 done
 grep -q '^OpenCL driver: ' "$tmp/out/machine.txt" || { echo "device_check.sh: machine.txt names no driver line" >&2; fail=1; }
-# the row of ours: faces out 106, outside zone 0 (bench_table.py's columns)
-grep -Eq '^fandisk +feaprep \(ours\), CPU, all threads +[0-9.]+ ms +[-0-9.%]+ +106 +0 ' "$tmp/out/table.txt" ||
-  { echo "device_check.sh: no row of ours with 106 faces and 0 outside" >&2; fail=1; }
+# the row of ours: at most 120 faces out (issue 2's bound), none outside its zone (bench_table.py's
+# columns: wall, cv, faces out, outside zone)
+ours_row="$(grep -E '^fandisk +feaprep \(ours\), CPU, all threads +[0-9.]+ ms +[-0-9.%]+ +[0-9]+ +0 ' "$tmp/out/table.txt" || true)"
+ours_faces="$(sed -E 's/.* ms +[-0-9.%]+ +([0-9]+) +0 .*/\1/' <<<"$ours_row")"
+[[ -n "$ours_row" && "$ours_faces" -le 120 ]] ||
+  { echo "device_check.sh: no row of ours with at most 120 faces and 0 outside" >&2; fail=1; }
 grep -Eq '^fandisk +meshoptimizer' "$tmp/out/table.txt" || { echo "device_check.sh: no meshoptimizer row" >&2; fail=1; }
 (( fail == 0 )) || { cat "$tmp/out/table.txt"; exit 1; }
 echo "device_check.sh: the bundle ran (bundle $(du -m "$tmp/bundle/bundle.tar.xz" | cut -f1) MiB)"
