@@ -188,7 +188,7 @@ class Mapper {
 class OpenClBackend final : public Backend {
  public:
   OpenClBackend(const cl::Device& device, int threads, bool fp64, const std::string& extra_options)
-      : cpu_(make_cpu_backend(threads)), fp64_(fp64) {
+      : cpu_(make_cpu_backend(threads)), fp64_(fp64), device_(device), extra_options_(extra_options) {
     name_ = trim(device.getInfo<CL_DEVICE_NAME>());
     threads_ = cpu_->threads_used();
     limit_ = std::min<size_t>(device.getInfo<CL_DEVICE_MAX_MEM_ALLOC_SIZE>(), buffer_limit_from_env());
@@ -380,6 +380,17 @@ class OpenClBackend final : public Backend {
   std::string device() const override { return name_ + (fp64_ ? "" : " (float)"); }
   std::string notice() const override { return notice_; }
   int threads_used() const override { return cpu_->threads_used(); }
+  // Another backend on the same device and program (built once per process), with a queue,
+  // kernels and buffers of its own: a part of the surface simplified beside others
+  // (simplify/parts.cpp). After a fallback, the CPU backend.
+  std::unique_ptr<Backend> single_threaded() const override {
+    if (fallen_back()) return make_cpu_backend(1);
+    try {
+      return std::make_unique<OpenClBackend>(device_, 1, fp64_, extra_options_);
+    } catch (const std::exception&) {
+      return nullptr;  // the parts then run one after the other on this one
+    }
+  }
 
  private:
   bool fallen_back() const { return !notice_.empty(); }
@@ -698,6 +709,8 @@ class OpenClBackend final : public Backend {
   std::unique_ptr<Backend> cpu_;  // the fallback
   std::string name_, notice_;
   bool fp64_ = true;  // double build; false: the float build, confirmed on the host
+  cl::Device device_;
+  std::string extra_options_;
   int chunk_ = 256;  // zones per work-item of a split candidate
   bool unified_ = false;  // the device works in host memory (CL_DEVICE_HOST_UNIFIED_MEMORY)
   int threads_ = 1;  // host threads for laying out and reading back

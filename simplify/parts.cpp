@@ -81,8 +81,8 @@ void simplify_in_parts(PassState* whole, const SimplifyOptions& options, kernels
   // face one part changes never comes within it of another part's new faces.
   const double margin = 1e4 * whole->eps;
 
-  // Side by side on the CPU backend, one thread and a backend of its own each; in order on
-  // any other (an OpenCL queue is the device's), with all threads.
+  // Side by side, one thread and a backend of its own each (on OpenCL: a queue of its own);
+  // in order, with all threads, on a backend that cannot make one.
   std::vector<std::unique_ptr<kernels::Backend>> own(k);
   bool side_by_side = whole->threads > 1;
   for (int p = 0; p < k && side_by_side; ++p) side_by_side = (own[p] = backend->single_threaded()) != nullptr;
@@ -154,7 +154,9 @@ void simplify_in_parts(PassState* whole, const SimplifyOptions& options, kernels
     }
   });
 
-  // the books: the parts' removals, volume and passes
+  // the books: the parts' removals, volume and passes, and a part's OpenCL fallback
+  for (int p = 0; p < k && side_by_side; ++p)
+    if (sum->backend_notice.empty()) sum->backend_notice = own[p]->notice();
   for (Part& P : parts) {
     whole->volume.add(P.st.volume.change);
     whole->live_faces -= P.faces_at_start - P.st.live_faces;

@@ -217,7 +217,7 @@ SimplifySummary simplify(Surface* s, const std::vector<double>& radii, const Sim
 
   sum.backend = backend->name();
   sum.device = backend->device();
-  sum.backend_notice = backend->notice();
+  if (!backend->notice().empty()) sum.backend_notice = backend->notice();  // (or a part's: parts.cpp)
   sum.max_zone_use = max_zone_use(m, zones, st.threads);
   compact_surface(s);
   sum.faces_out = static_cast<long>(m.n_faces());
