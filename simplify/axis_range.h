@@ -15,4 +15,7 @@ struct AxisRange {
   bool holds(double x) const { return x > lo && x < hi; }
 };
 
+// The axis of the longest of three extents (the first of equal ones).
+inline int longest_axis(double x, double y, double z) { return x >= y && x >= z ? 0 : (y >= z ? 1 : 2); }
+
 }  // namespace feaprep

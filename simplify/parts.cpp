@@ -32,7 +32,6 @@ struct Part {
   std::vector<PassResult> passes;
   std::vector<long> faces_after;  // the part's faces after each pass (those across a cut included)
   long faces_at_start = 0, vertices_at_start = 0;
-  double volume_change = 0;
 };
 
 // The cuts: k - 1 positions along `axis` at the quantiles of the live vertices' coordinates,
@@ -73,7 +72,7 @@ void simplify_in_parts(PassState* whole, const SimplifyOptions& options, kernels
     hi.maximize(m.point(Mesh::VertexHandle(v)));
   }
   const Vec3 ext = hi - lo;
-  const int axis = ext[0] >= ext[1] && ext[0] >= ext[2] ? 0 : (ext[1] >= ext[2] ? 1 : 2);
+  const int axis = longest_axis(ext[0], ext[1], ext[2]);
   const std::vector<double> cuts = place_cuts(m, whole->live, axis, options.parts);
   if (cuts.empty()) return;
   const int k = static_cast<int>(cuts.size()) + 1;
@@ -99,7 +98,6 @@ void simplify_in_parts(PassState* whole, const SimplifyOptions& options, kernels
     ps.table = whole->table;
     ps.own_zones = &P.own_zones;
     ps.inside = {axis, a + margin, b - margin};
-    ps.grid_faces = nullptr;  // set below, once the faces are counted
     ps.volume.budget = whole->volume.budget / k;
     ps.eval = whole->eval;
     ps.eps = whole->eps;
@@ -161,24 +159,9 @@ void simplify_in_parts(PassState* whole, const SimplifyOptions& options, kernels
     whole->volume.add(P.st.volume.change);
     whole->live_faces -= P.faces_at_start - P.st.live_faces;
     whole->live_vertices -= P.vertices_at_start - P.st.live_vertices;
-    for (size_t i = 0; i < P.passes.size(); ++i) {
-      const PassResult& r = P.passes[i];
-      sum->passes_in_parts += 1;
-      sum->half_edge_removals += r.half_edge;
-      sum->general_removals += r.general;
-      sum->rejected_kernel += r.rejected_kernel;
-      sum->rejected_volume += r.rejected_volume;
-      sum->rejected_topology += r.rejected_topology;
-      sum->rejected_intersection += r.rejected_intersection;
-      sum->t_select += r.t_select;
-      sum->t_gather += r.t_gather;
-      sum->t_kernels += r.t_kernels;
-      sum->t_apply += r.t_apply;
-      sum->t_general += r.t_general;
-      sum->passes_streamed += r.streamed ? 1 : 0;
-      sum->pass_log.push_back({r.candidates, r.removed(), P.faces_after[i], false, r.t_select, r.t_gather, r.t_kernels,
-                               r.t_apply + r.t_general, r.streamed, static_cast<int>(&P - parts.data())});
-    }
+    for (size_t i = 0; i < P.passes.size(); ++i)
+      book_pass(P.passes[i], P.faces_after[i], static_cast<int>(&P - parts.data()), sum);
+    sum->passes_in_parts += static_cast<int>(P.passes.size());
   }
   // (the whole's live list is swept of the removed vertices by its next pass)
   whole->region_faces.assign(whole->region_faces.size(), 0);

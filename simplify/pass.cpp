@@ -443,7 +443,7 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
       hi.maximize(b[1]);
     }
     const Vec3 ext = hi - lo;
-    const int axis = ext[0] >= ext[1] && ext[0] >= ext[2] ? 0 : (ext[1] >= ext[2] ? 1 : 2);
+    const int axis = longest_axis(ext[0], ext[1], ext[2]);
     // Flat candidates first: they need no grid. Then, if any other needs it, the grid is built
     // (on the surface as it now is, smaller) and the others go, cut on its cells.
     std::vector<long> flat_ones, others;

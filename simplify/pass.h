@@ -111,6 +111,10 @@ struct alignas(kCacheLine) ApplyScope {
 
 PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Backend* backend);
 
+// simplify.cpp: adds a pass's counts and times to the summary, and its line to the pass log
+// (part: the part it ran on, parts.cpp; -1 the whole surface). The pass counters are the caller's.
+void book_pass(const PassResult& r, long faces_after, int part, SimplifySummary* sum);
+
 // --- pieces of a pass, each in its own file ---
 
 

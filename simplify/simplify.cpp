@@ -122,6 +122,25 @@ double enclosed_volume(const Mesh& m, int threads) {
 
 }  // namespace
 
+void book_pass(const PassResult& r, long faces_after, int part, SimplifySummary* sum) {
+  sum->half_edge_removals += r.half_edge;
+  sum->general_removals += r.general;
+  sum->rejected_kernel += r.rejected_kernel;
+  sum->rejected_volume += r.rejected_volume;
+  sum->rejected_topology += r.rejected_topology;
+  sum->rejected_intersection += r.rejected_intersection;
+  sum->t_select += r.t_select;
+  sum->t_gather += r.t_gather;
+  sum->t_kernels += r.t_kernels;
+  sum->t_apply += r.t_apply;
+  sum->t_general += r.t_general;
+  sum->compactions += r.compacted ? 1 : 0;
+  sum->passes_streamed += r.streamed ? 1 : 0;
+  sum->t_compact += r.t_compact;
+  sum->pass_log.push_back({r.candidates, r.removed(), faces_after, r.compacted, r.t_select, r.t_gather, r.t_kernels,
+                           r.t_apply + r.t_general, r.streamed, part});
+}
+
 SimplifySummary simplify(Surface* s, const std::vector<double>& radii, const SimplifyOptions& options,
                          kernels::Backend* backend) {
   using Clock = std::chrono::steady_clock;
@@ -179,22 +198,7 @@ SimplifySummary simplify(Surface* s, const std::vector<double>& radii, const Sim
     const long vertices_before = st.live_vertices;
     const PassResult r = run_pass(&st, options, backend);
     ++sum.passes;
-    sum.half_edge_removals += r.half_edge;
-    sum.general_removals += r.general;
-    sum.rejected_kernel += r.rejected_kernel;
-    sum.rejected_volume += r.rejected_volume;
-    sum.rejected_topology += r.rejected_topology;
-    sum.rejected_intersection += r.rejected_intersection;
-    sum.t_select += r.t_select;
-    sum.t_gather += r.t_gather;
-    sum.t_kernels += r.t_kernels;
-    sum.t_apply += r.t_apply;
-    sum.t_general += r.t_general;
-    sum.compactions += r.compacted ? 1 : 0;
-    sum.passes_streamed += r.streamed ? 1 : 0;
-    sum.t_compact += r.t_compact;
-    sum.pass_log.push_back({r.candidates, r.removed(), st.live_faces, r.compacted, r.t_select, r.t_gather, r.t_kernels,
-                            r.t_apply + r.t_general, r.streamed});
+    book_pass(r, st.live_faces, -1, &sum);
     if (r.target_reached || (options.target_faces > 0 && st.live_faces <= options.target_faces)) {
       sum.termination = Termination::TargetReached;
       break;
