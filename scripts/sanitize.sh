@@ -9,7 +9,8 @@
 #   ci       both, bounded for CI (.ci/run): under ASan + UBSan every test but the longest
 #            loop runs (the two examples, the plate's with its kill-and-resume comparison: 2 to
 #            13 minutes each under ASan, and the same code as the fault and loop tests that do
-#            run); under TSan the unit and property
+#            run) and the SIGTERM stop (SIGINT's handler and stop, 80 s under ASan; the SIGINT
+#            test runs); under TSan the unit and property
 #            tests but the four longest FE checks (the cantilever and plate convergence, P2
 #            effectivity, the adapted L-bracket: 100 s to 26 minutes each under TSan;
 #            Solver.SameResultWithOneAndTwoThreads covers the threaded assembly)
@@ -24,16 +25,22 @@ jobs="$(nproc)"
 start=$SECONDS
 step_done() { echo "[sanitize] $1 done at $((SECONDS - start)) s"; }
 
-# -O1, as the sanitizers' own documentation suggests: under address,undefined GCC compiles
-# about twice as fast as at -O3 (fea/estimate.cpp 45 -> 24 s), which was most of CI's time;
-# the tests run a little slower. NDEBUG as in the shipped build. (-Wmaybe-uninitialized: at -O1
-# with the sanitizers GCC 12 reports it inside libstdc++'s std::function, falsely.)
+# clang, not GCC: the same sources under address,undefined build in 0.66 x the time (the whole
+# tree 610 -> 402 s on 2 cores, measured 2026-12-23; CLI11's header-only code is half of that
+# in every file that includes it), and the suite gives the same results. -O1, as the
+# sanitizers' own documentation suggests (GCC at -O3 took twice as long), NDEBUG as in the
+# shipped build; the test programs' own code at -O0 (tests/CMakeLists.txt).
+# The CGAL checker is the plain build's when there is an up-to-date one (it is uninstrumented
+# in these builds anyway; tests/check/CMakeLists.txt).
 # targets: empty = all.
+check_exe="$here/build/tests/check/feaprep_check"
+if [ ! -x "$check_exe" ] || [ "$here/tests/check/cgal_check.cpp" -nt "$check_exe" ]; then check_exe=""; fi
 build() {  # dir sanitizers [targets...]
   local dir="$1" san="$2"
   shift 2
-  cmake -S "$here" -B "$dir" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS="-g1 -Wno-maybe-uninitialized" \
-    -DCMAKE_CXX_FLAGS_RELEASE="-O1 -DNDEBUG" -DFEAPREP_SANITIZE="$san" -DFEAPREP_BUILD_BENCH=OFF >/dev/null
+  cmake -S "$here" -B "$dir" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS="-g1" \
+    -DCMAKE_CXX_FLAGS_RELEASE="-O1 -DNDEBUG" -DFEAPREP_SANITIZE="$san" -DFEAPREP_BUILD_BENCH=OFF \
+    -DFEAPREP_CHECK_EXE="$check_exe" >/dev/null
   if [ $# -gt 0 ]; then
     cmake --build "$dir" -j"$jobs" --target "$@"
   else
@@ -48,7 +55,8 @@ asan_exclude="^$"   # nothing
 # libraries). PoCL is not instrumented anyway; ASan runs the OpenCL tests.
 tsan_exclude="OpenCl"
 if [ "$which" = ci ]; then
-  asan_exclude='LoopExamples\.'
+  # (SIGTERM: the same handler and stop as SIGINT, which runs; a minute under ASan)
+  asan_exclude='LoopExamples\.|CliStop\.Sigterm'
   tsan_exclude='OpenCl|Estimator\.(AdaptedMeshes|EffectivityP2)|Solver\.(PlateWithHole|CantileverConverges)'
 fi
 if [ "$which" = address ] || [ "$which" = all ] || [ "$which" = ci ]; then

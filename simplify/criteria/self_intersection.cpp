@@ -718,7 +718,7 @@ bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, const std::vector<
     // live and has these corners; a deleted face's copies are all stale). The faces around the
     // removed vertex are the ones the new faces replace: left before reading any position.
     const std::array<int, 3>& corner = grid.corners(bf.face);
-    if ((corner[0] == rv) | (corner[1] == rv) | (corner[2] == rv)) return false;
+    if (int(corner[0] == rv) | int(corner[1] == rv) | int(corner[2] == rv)) return false;
     if (patch_clear && (on_ring(corner[0]) || on_ring(corner[1]) || on_ring(corner[2]))) return false;
     TriRef other;
     for (int k = 0; k < 3; ++k) {

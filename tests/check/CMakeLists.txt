@@ -18,9 +18,21 @@ if(FEAPREP_SANITIZE)
   set_directory_properties(PROPERTIES LINK_OPTIONS "${_link}")
 endif()
 
-add_executable(feaprep_check cgal_check.cpp)
-target_compile_features(feaprep_check PRIVATE cxx_std_20)
-target_link_libraries(feaprep_check PRIVATE CGAL::CGAL nlohmann_json::nlohmann_json)
+# FEAPREP_CHECK_EXE: a feaprep_check built elsewhere, used instead of building one. The sanitizer
+# builds take the plain build's (scripts/sanitize.sh): the checker is uninstrumented in them
+# anyway, and CGAL's templates are half a minute of a 2-core machine's time per build.
+set(FEAPREP_CHECK_EXE "" CACHE FILEPATH "An already built feaprep_check to use (empty: build it)")
+if(FEAPREP_CHECK_EXE)
+  if(NOT EXISTS "${FEAPREP_CHECK_EXE}")
+    message(FATAL_ERROR "FEAPREP_CHECK_EXE: ${FEAPREP_CHECK_EXE} does not exist")
+  endif()
+  add_executable(feaprep_check IMPORTED GLOBAL)
+  set_target_properties(feaprep_check PROPERTIES IMPORTED_LOCATION "${FEAPREP_CHECK_EXE}")
+else()
+  add_executable(feaprep_check cgal_check.cpp)
+  target_compile_features(feaprep_check PRIVATE cxx_std_20)
+  target_link_libraries(feaprep_check PRIVATE CGAL::CGAL nlohmann_json::nlohmann_json)
+endif()
 
 # Self-checks: every shipped part, compared with itself, passes with a zero zone.
 set(_feaprep_check_parts
