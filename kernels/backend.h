@@ -40,6 +40,9 @@ class Backend {
   // Set when the backend had to fall back to the CPU during a run: one line, why.
   virtual std::string notice() const { return ""; }
   virtual int threads_used() const = 0;
+  // A device backend: the last evaluate ran on the host's CPU backend instead, the pass being
+  // too small to be worth the device's launches (opencl_backend.cpp, FEAPREP_OPENCL_HOST_BELOW).
+  virtual bool last_on_host() const { return false; }
   // A backend of the same kind on one host thread, for a part of the surface simplified beside
   // others (simplify/parts.cpp); null when the backend cannot be run side by side with itself.
   virtual std::unique_ptr<Backend> single_threaded() const { return nullptr; }

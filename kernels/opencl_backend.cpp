@@ -46,6 +46,9 @@ constexpr size_t kMaxSize = static_cast<size_t>(1) << 31;  // int offsets on the
 // Candidates per stretch of a streamed pass (a GPU's default): a first pass on the large part
 // is 16 stretches, enough for the device to start early and few enough launches to cost nothing.
 constexpr long kStreamCandidates = 16384;
+// Passes of fewer candidates the CPU backend evaluates when the device is in host memory
+// (PoCL): see the constructor.
+constexpr long kHostBelowCandidates = 1000;
 cl::NDRange global_for(int n) { return cl::NDRange((static_cast<size_t>(n) + kGroup - 1) / kGroup * kGroup); }
 
 std::string cl_error_text(const cl::Error& e) { return std::string(e.what()) + " (error " + std::to_string(e.err()) + ")"; }
@@ -126,8 +129,9 @@ size_t buffer_limit_from_env() {
 
 // Candidates per stretch when the gather hands a pass over as it fills it (begin_stream):
 // FEAPREP_OPENCL_STREAM=N (0: never), else `dflt`.
-long stream_length_from_env(long dflt) {
-  const char* e = std::getenv("FEAPREP_OPENCL_STREAM");
+// A count from the environment variable `name` (a whole number >= 0), else dflt.
+long count_from_env(const char* name, long dflt) {
+  const char* e = std::getenv(name);
   if (!e || !*e) return dflt;
   char* end = nullptr;
   const long v = std::strtol(e, &end, 10);
@@ -200,7 +204,12 @@ class OpenClBackend final : public Backend {
     // Streaming pays where the device has cores of its own: it runs the first stretches while
     // the host fills the next. A device in host memory (PoCL) runs on the host's own cores and
     // reads the layout in place, with no copy to hide (docs/opencl.md).
-    stream_length_ = stream_length_from_env(unified_ ? 0 : kStreamCandidates);
+    stream_length_ = count_from_env("FEAPREP_OPENCL_STREAM", unified_ ? 0 : kStreamCandidates);
+    // A device in host memory (PoCL) runs on the host's own cores: a pass of a few hundred
+    // candidates is less work than its launches (fandisk's kernels took 3x the CPU's), so the
+    // CPU backend evaluates it, with the same functions and results. A GPU gets every pass
+    // (nothing measured there yet). FEAPREP_OPENCL_HOST_BELOW sets the bound (0: never).
+    host_below_ = count_from_env("FEAPREP_OPENCL_HOST_BELOW", unified_ ? kHostBelowCandidates : 0);
     std::string options = "-cl-std=CL1.2";
     // PoCL's clang takes __builtin_prefetch (its OpenCL prefetch() does nothing); the zone
     // kernels fetch the zone table ahead with it, as the CPU backend does
@@ -236,7 +245,8 @@ class OpenClBackend final : public Backend {
   }
 
   void evaluate(PassLayout* layout, const ZoneTable& zones, const EvalOptions& options) override {
-    if (!fallen_back()) {
+    on_host_ = !fallen_back() && layout->candidates() < host_below_;
+    if (!fallen_back() && !on_host_) {
       // the kernels run on the device's threads (PoCL's on the same CPUs): our helpers, still
       // awake after the gather's loops, must not hold a CPU meanwhile
       rest_helpers();
@@ -260,7 +270,7 @@ class OpenClBackend final : public Backend {
     if (fallen_back() || !fp64_ || stream_length_ <= 0) return 0;
     const PassLayout& L = *layout;
     const long n = L.candidates();
-    if (n <= stream_length_) return 0;  // one stretch: nothing to overlap
+    if (n <= stream_length_ || n < host_below_) return 0;  // one stretch, or on the host
     const size_t ring_total = L.ring.size(), zone_total = static_cast<size_t>(L.zones());
     split_.clear();
     item_cand_.clear();
@@ -383,6 +393,8 @@ class OpenClBackend final : public Backend {
   // Another backend on the same device and program (built once per process), with a queue,
   // kernels and buffers of its own: a part of the surface simplified beside others
   // (simplify/parts.cpp). After a fallback, the CPU backend.
+  bool last_on_host() const override { return on_host_; }
+
   std::unique_ptr<Backend> single_threaded() const override {
     if (fallen_back()) return make_cpu_backend(1);
     try {
@@ -716,6 +728,8 @@ class OpenClBackend final : public Backend {
   int threads_ = 1;  // host threads for laying out and reading back
   size_t limit_ = SIZE_MAX;  // largest buffer (buffer_limit_from_env)
   long stream_length_ = 0;    // candidates per stretch of a streamed pass (0: never)
+  long host_below_ = 0;       // passes of fewer candidates are evaluated by cpu_
+  bool on_host_ = false;      // the last evaluate was one of those
   // the pass being streamed, and its split candidates' work lists
   PassLayout* stream_layout_ = nullptr;
   ZoneTable stream_zones_;

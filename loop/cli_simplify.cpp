@@ -80,6 +80,7 @@ nlohmann::json to_json(const SimplifySummary& s, const StageTimes& st, const Val
       {"compactions", s.compactions},
       {"termination", to_string(s.termination)},
       {"passes_streamed", s.passes_streamed},
+      {"passes_on_host", s.passes_on_host},
       {"faces_in", s.faces_in},
       {"faces_out", s.faces_out},
       {"vertices_in", s.vertices_in},
@@ -183,12 +184,12 @@ int run(const SimplifyArgs& a) {
               << "output    " << a.out << "\n";
     if (a.verbose) {
       std::cout << "pass  candidates  removed  faces_after  select  gather  kernels  apply (s)  (c: began by compacting;"
-                   " s: kernels streamed)\n";
+                   " s: kernels streamed; h: kernels on the CPU, a pass too small for the device)\n";
       for (size_t i = 0; i < sum.pass_log.size(); ++i) {
         const PassRecord& p = sum.pass_log[i];
-        std::printf("%4zu  %10ld  %7ld  %11ld  %6.4f  %6.4f  %7.4f  %6.4f%s%s", i + 1, p.candidates, p.removed,
+        std::printf("%4zu  %10ld  %7ld  %11ld  %6.4f  %6.4f  %7.4f  %6.4f%s%s%s", i + 1, p.candidates, p.removed,
                     p.faces_after, p.t_select, p.t_gather, p.t_kernels, p.t_apply, p.compacted ? "  c" : "",
-                    p.streamed ? "  s" : "");
+                    p.streamed ? "  s" : "", p.on_host ? "  h" : "");
         if (p.part >= 0) std::printf("  part %d", p.part);
         std::printf("\n");
       }

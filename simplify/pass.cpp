@@ -411,6 +411,7 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
   res.streamed = to_backend.stretch > 0;
   if (res.streamed) backend->finish_stream();
   else backend->evaluate(&pc.layout, table, st->eval);
+  res.on_host = !res.streamed && backend->last_on_host();
   res.t_kernels = seconds_since(t0);
 
   // 4. CPU tests and apply (apply_candidates). Large passes are applied in slabs of the surface

@@ -26,6 +26,7 @@ struct PassResult {
   double t_select = 0, t_gather = 0, t_kernels = 0, t_apply = 0, t_general = 0;
   bool compacted = false;  // the mesh was compacted at the start (its time is in t_select)
   bool streamed = false;   // the backend took the candidates stretch by stretch (begin_stream)
+  bool on_host = false;    // a device backend left this pass to the CPU (Backend::last_on_host)
   double t_compact = 0;
   bool target_reached = false;
   long removed() const { return half_edge + general; }

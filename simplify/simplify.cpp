@@ -136,9 +136,10 @@ void book_pass(const PassResult& r, long faces_after, int part, SimplifySummary*
   sum->t_general += r.t_general;
   sum->compactions += r.compacted ? 1 : 0;
   sum->passes_streamed += r.streamed ? 1 : 0;
+  sum->passes_on_host += r.on_host ? 1 : 0;
   sum->t_compact += r.t_compact;
   sum->pass_log.push_back({r.candidates, r.removed(), faces_after, r.compacted, r.t_select, r.t_gather, r.t_kernels,
-                           r.t_apply + r.t_general, r.streamed, part});
+                           r.t_apply + r.t_general, r.streamed, part, r.on_host});
 }
 
 SimplifySummary simplify(Surface* s, const std::vector<double>& radii, const SimplifyOptions& options,
@@ -250,7 +251,8 @@ std::string SimplifySummary::full() const {
     << (parts > 0 ? " after " + std::to_string(passes_in_parts) + " in " + std::to_string(parts) + " parts side by side" : std::string())
     << " (" << to_string(termination) << "; mesh compacted " << compactions
     << (compactions == 1 ? " time, " : " times, ") << t_compact << " s"
-    << (passes_streamed > 0 ? "; kernels streamed in " + std::to_string(passes_streamed) : std::string()) << ")\n"
+    << (passes_streamed > 0 ? "; kernels streamed in " + std::to_string(passes_streamed) : std::string())
+    << (passes_on_host > 0 ? "; " + std::to_string(passes_on_host) + " small ones on the CPU" : std::string()) << ")\n"
     << "  removed   " << half_edge_removals << " by half-edge collapse, " << general_removals
     << " by general removal\n"
     << "  refused   " << rejected_kernel << " kernel (flip/zone), " << rejected_volume << " volume, "

@@ -81,6 +81,7 @@ struct PassRecord {
   double t_select = 0, t_gather = 0, t_kernels = 0, t_apply = 0;
   bool streamed = false;  // the kernels began while the host gathered (Backend::begin_stream)
   int part = -1;          // the part it ran on (simplify/parts.cpp); -1: the whole surface
+  bool on_host = false;   // OpenCL left this small pass to the CPU backend (Backend::last_on_host)
 };
 
 struct SimplifySummary {
@@ -94,6 +95,7 @@ struct SimplifySummary {
   double t_parts = 0;      // their wall time (the phase times add up the parts' times)
   int compactions = 0;     // times the mesh was compacted between passes (compact_below)
   int passes_streamed = 0; // passes whose kernels began while the host gathered (OpenCL on a GPU)
+  int passes_on_host = 0;  // passes OpenCL left to the CPU backend, too small for the device
   double t_compact = 0;    // their time (part of t_select)
   long faces_in = -1, faces_out = -1, vertices_in = -1, vertices_out = -1;
   long half_edge_removals = 0;  // vertices removed by half-edge collapse

@@ -55,7 +55,10 @@ target_compile_definitions(invariants_test PRIVATE
   FEAPREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FEAPREP_SHARED_DATA="${FEAPREP_SHARED_DATA}"
   FEAPREP_TETGEN="${FEAPREP_TETGEN_EXE}")
 add_dependencies(invariants_test feaprep feaprep_check)
-gtest_discover_tests(invariants_test PROPERTIES LABELS property TIMEOUT ${FEAPREP_TIMEOUT_600})
+# (FEAPREP_OPENCL_HOST_BELOW=0: every OpenCL pass on the device, none left to the CPU for
+# being small, so that the kernels are what the OpenCL tests compare; kernels/opencl_backend.cpp)
+gtest_discover_tests(invariants_test PROPERTIES LABELS property TIMEOUT ${FEAPREP_TIMEOUT_600}
+                     ENVIRONMENT FEAPREP_OPENCL_HOST_BELOW=0)
 
 if(FEAPREP_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
@@ -93,7 +96,8 @@ target_compile_definitions(cli_tests PRIVATE
   FEAPREP_EXE="$<TARGET_FILE:feaprep>" FEAPREP_CHECK="$<TARGET_FILE:feaprep_check>"
   FEAPREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cli_tests feaprep feaprep_check)
-gtest_discover_tests(cli_tests PROPERTIES LABELS regression TIMEOUT ${FEAPREP_TIMEOUT_300})
+gtest_discover_tests(cli_tests PROPERTIES LABELS regression TIMEOUT ${FEAPREP_TIMEOUT_300}
+                     ENVIRONMENT FEAPREP_OPENCL_HOST_BELOW=0)
 
 # fea/: TetGen meshing and the linear-elastic solver.
 add_executable(fea_tests fea/mesher_test.cpp fea/solver_test.cpp fea/estimator_test.cpp)
@@ -122,7 +126,8 @@ target_compile_definitions(cli_solve_tests PRIVATE FEAPREP_EXE="$<TARGET_FILE:fe
 add_dependencies(cli_solve_tests feaprep)
 # COST: CTest starts the costlier tests first. A fresh clone has no timings of its own yet, and
 # in declaration order the longest runs started last and ran alone at the end (CI: a minute).
-gtest_discover_tests(cli_solve_tests PROPERTIES LABELS regression TIMEOUT ${FEAPREP_TIMEOUT_300} COST 100)
+gtest_discover_tests(cli_solve_tests PROPERTIES LABELS regression TIMEOUT ${FEAPREP_TIMEOUT_300} COST 100
+                     ENVIRONMENT FEAPREP_OPENCL_HOST_BELOW=0)
 
 # feaprep run on the bundled examples: convergence, radii, --reference, --resume after a kill.
 add_executable(loop_examples_tests loop/loop_examples_test.cpp)
@@ -139,6 +144,15 @@ add_executable(loop_parts_tests loop/loop_parts_test.cpp)
 target_include_directories(loop_parts_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(loop_parts_tests PRIVATE feaprep_loop GTest::gtest_main)
 gtest_discover_tests(loop_parts_tests PROPERTIES LABELS unit TIMEOUT ${FEAPREP_TIMEOUT_120})
+
+# The test files that only run the command and read back what it wrote do no work of their own
+# worth optimising: they are compiled at -O0 (GoogleTest's macros compile twice as fast; under
+# ASan cli_faults_test.cpp 13.4 -> 6.9 s, clang). The tests that compute reference values
+# themselves keep the build's optimisation (at -O0 the FE tests ran 2-4 times longer under
+# ASan), as does loop_examples_test.cpp (it measures distances on the examples' outputs).
+set_source_files_properties(loop/cli_simplify_test.cpp loop/cli_opencl_test.cpp loop/cli_solve_test.cpp
+                            loop/cli_run_test.cpp loop/cli_faults_test.cpp simplify/invariants_test.cpp
+                            PROPERTIES COMPILE_OPTIONS -O0)
 
 # Everything the tests labelled unit or property need: the threaded parts, which
 # scripts/sanitize.sh builds and runs under ThreadSanitizer (it builds only this target).

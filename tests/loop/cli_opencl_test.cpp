@@ -32,6 +32,15 @@ std::string cpu_mesh(const ScratchDir& d) {
   return slurp(d / "cpu.off");
 }
 
+// The CPU backend's mesh of the passes over the whole surface only (--parts 1), whose sizes are
+// known (1,622, 1,290, 959, 683, 530 candidates, then fewer); *passes: how many there were.
+std::string cpu_mesh_one_part(const ScratchDir& d, int* passes = nullptr) {
+  const RunResult r = simplify(d, "cpu1.off", "--backend cpu --parts 1");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  if (passes) *passes = r.exit_code == 0 ? nlohmann::json::parse(r.out)["passes"].get<int>() : 0;
+  return slurp(d / "cpu1.off");
+}
+
 TEST(CliOpenCl, DevicesListsWhatTheBackendCanUse) {
   FEAPREP_NEED_OPENCL(FEAPREP_EXE);
   const RunResult r = run(quote(FEAPREP_EXE) + " devices --json");
@@ -76,10 +85,7 @@ TEST(CliOpenCl, BatchesForASmallDeviceGiveTheSameMesh) {
 TEST(CliOpenCl, StreamedPassesGiveTheSameMesh) {
   FEAPREP_NEED_OPENCL(FEAPREP_EXE);
   ScratchDir d;
-  // the passes over the whole surface only (--parts 1), whose sizes are known
-  const RunResult cpu = simplify(d, "cpu1.off", "--backend cpu --parts 1");
-  ASSERT_EQ(cpu.exit_code, 0) << cpu.err;
-  const std::string reference = slurp(d / "cpu1.off");
+  const std::string reference = cpu_mesh_one_part(d);
   // stretches of 400 candidates: fandisk's first passes (1,622, 1,290, 959, 683 and 530
   // candidates) are handed to the device in 5, 4, 3, 2 and 2 stretches as the host fills them,
   // through the backend's own buffers (PoCL works in place unless asked to stream)
@@ -101,6 +107,40 @@ TEST(CliOpenCl, StreamedPassesGiveTheSameMesh) {
   const RunResult off = simplify(d, "cl.off", "--backend opencl");
   ASSERT_EQ(off.exit_code, 0) << off.err;
   EXPECT_EQ(nlohmann::json::parse(off.out)["passes_streamed"].get<int>(), 0);
+}
+
+// On a device in host memory (PoCL) the CPU backend evaluates the passes of under 1,000
+// candidates (FEAPREP_OPENCL_HOST_BELOW; the suite's OpenCL tests set it to 0, so that every
+// pass runs on the device): the same mesh, and the JSON counts those passes.
+TEST(CliOpenCl, SmallPassesOnTheCpuGiveTheSameMesh) {
+  FEAPREP_NEED_OPENCL(FEAPREP_EXE);
+  ScratchDir d;
+  int passes = 0;
+  const std::string reference = cpu_mesh_one_part(d, &passes);  // 1,622, 1,290, then under 1,000
+  ASSERT_GT(passes, 3);
+  struct Case {
+    const char* env;
+    int on_host;
+  };
+  for (const Case& c : {Case{"env -u FEAPREP_OPENCL_HOST_BELOW", passes - 2}, Case{"FEAPREP_OPENCL_HOST_BELOW=0", 0},
+                        Case{"FEAPREP_OPENCL_HOST_BELOW=1291", passes - 1}, Case{"FEAPREP_OPENCL_HOST_BELOW=99999", passes}}) {
+    SCOPED_TRACE(c.env);
+    const RunResult r = simplify(d, "cl.off", "--backend opencl --parts 1", c.env);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.err, "");
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["backend"], "opencl");
+    EXPECT_EQ(j["passes"].get<int>(), passes);
+    EXPECT_EQ(j["passes_on_host"].get<int>(), c.on_host);
+    EXPECT_TRUE(slurp(d / "cl.off") == reference) << "differs from cpu";
+  }
+  // the verbose pass table marks them
+  const RunResult v = run("env -u FEAPREP_OPENCL_HOST_BELOW " + quote(FEAPREP_EXE) + " simplify " + quote(kFandisk) + " " +
+                          quote(d / "v.off") + " --zone 1.3% --volume-tol 100% --backend opencl --parts 1 --verbose");
+  ASSERT_EQ(v.exit_code, 0) << v.err;
+  int rows = 0;
+  for (size_t at = v.out.find("  h\n"); at != std::string::npos; at = v.out.find("  h\n", at + 1)) ++rows;
+  EXPECT_EQ(rows, passes - 2) << v.out;
 }
 
 // A fallback: exit 0, one notice line on stderr containing `what`, and the CPU mesh.
