@@ -206,7 +206,7 @@ class OpenClBackend final : public Backend {
     // reads the layout in place, with no copy to hide (docs/opencl.md).
     stream_length_ = count_from_env("FEAPREP_OPENCL_STREAM", unified_ ? 0 : kStreamCandidates);
     // A device in host memory (PoCL) runs on the host's own cores: a pass of a few hundred
-    // candidates is less work than its launches (fandisk's kernels took 3x the CPU's), so the
+    // candidates is less work than its launches (fandisk's kernels took 4x the CPU's), so the
     // CPU backend evaluates it, with the same functions and results. A GPU gets every pass
     // (nothing measured there yet). FEAPREP_OPENCL_HOST_BELOW sets the bound (0: never).
     host_below_ = count_from_env("FEAPREP_OPENCL_HOST_BELOW", unified_ ? kHostBelowCandidates : 0);

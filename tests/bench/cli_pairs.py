@@ -12,10 +12,14 @@ the summary's `time.total` (reading, validating and writing excluded, as in benc
   default configurations: cpu (--backend cpu, all threads), ocl (--backend opencl),
   cpu1 (--backend cpu --threads 1); default simplify arguments: --zone 1.3% --volume-tol 100%.
 
+In ARGS, words of the form NAME=VALUE with an upper-case NAME are set in the run's environment
+(`--config host0="FEAPREP_OPENCL_HOST_BELOW=0 --backend opencl"`).
+
 Prints per configuration the median of each phase and of the total, the faces out, and for each
 configuration after the first the median over the rounds of t_first / t_config (above 1: that
 configuration faster) with its range. Every run must give the same faces out as the first
-configuration's first run (the backends give the same mesh), else it stops with an error.
+configuration's first run (the backends give the same mesh), else it stops with an error;
+--any-faces allows configurations that give different meshes (--parts 2 against --parts 4).
 """
 import argparse
 import json
@@ -29,8 +33,16 @@ PHASES = ("select", "gather", "kernels", "apply", "total")
 
 
 def run_once(exe, part, args, out):
-    cmd = [exe, "simplify", part, out, "--json"] + args
-    p = subprocess.run(cmd, capture_output=True, text=True)
+    env = dict(os.environ)
+    words = []
+    for w in args:
+        name, eq, value = w.partition("=")
+        if eq and name.isupper() and not name.startswith("-"):
+            env[name] = value
+        else:
+            words.append(w)
+    cmd = [exe, "simplify", part, out, "--json"] + words
+    p = subprocess.run(cmd, capture_output=True, text=True, env=env)
     if p.returncode != 0:
         sys.exit(f"cli_pairs: {' '.join(cmd)} failed ({p.returncode}):\n{p.stderr}")
     s = json.loads(p.stdout)
@@ -45,6 +57,7 @@ def main():
     ap.add_argument("--rounds", type=int, default=7)
     ap.add_argument("--exe", default=os.path.join(os.path.dirname(__file__), "../../build/loop/feaprep"))
     ap.add_argument("--config", action="append", default=[], help="NAME=ARGS (repeatable)")
+    ap.add_argument("--any-faces", action="store_true", help="configurations may give different meshes")
     ap.add_argument("extra", nargs="*", help="simplify arguments (after --)")
     a = ap.parse_args()
     configs = [c.split("=", 1) for c in a.config] or [
@@ -52,6 +65,7 @@ def main():
     extra = a.extra or ["--zone", "1.3%", "--volume-tol", "100%"]
     times = {name: {ph: [] for ph in PHASES} for name, _ in configs}
     faces = None
+    faces_of = {}
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "out.ply")
         for r in range(a.rounds):
@@ -60,18 +74,19 @@ def main():
                 s = run_once(a.exe, a.part, args.split() + extra, out)
                 if faces is None:
                     faces = s["faces_out"]
-                elif s["faces_out"] != faces:
+                faces_of[name] = s["faces_out"]
+                if s["faces_out"] != faces and not a.any_faces:
                     sys.exit(f"cli_pairs: {name} gave {s['faces_out']} faces, the first run {faces}")
                 for ph in PHASES:
                     times[name][ph].append(s["time"][ph])
             print(f"round {r + 1}: " + ", ".join(f"{n} {times[n]['total'][-1]:.3f} s" for n, _ in configs),
                   file=sys.stderr)
     print(f"part {a.part}: {faces} faces out; {a.rounds} rounds, each configuration in its own process")
-    print("| configuration | " + " | ".join(PHASES) + " |")
-    print("| --- |" + " --- |" * len(PHASES))
+    print("| configuration | faces | " + " | ".join(PHASES) + " |")
+    print("| --- | --- |" + " --- |" * len(PHASES))
     for name, args in configs:
         med = [statistics.median(times[name][ph]) for ph in PHASES]
-        print(f"| {name} (`{args}`) | " + " | ".join(f"{m:.3f} s" for m in med) + " |")
+        print(f"| {name} (`{args}`) | {faces_of[name]} | " + " | ".join(f"{m:.4f} s" for m in med) + " |")
     first = configs[0][0]
     for name, _ in configs[1:]:
         ratio = [x / y for x, y in zip(times[first]["total"], times[name]["total"])]
