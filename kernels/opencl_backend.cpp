@@ -127,9 +127,9 @@ size_t buffer_limit_from_env() {
   return (end && *end == 0 && v > 0) ? static_cast<size_t>(v) : SIZE_MAX;
 }
 
-// Candidates per stretch when the gather hands a pass over as it fills it (begin_stream):
-// FEAPREP_OPENCL_STREAM=N (0: never), else `dflt`.
-// A count from the environment variable `name` (a whole number >= 0), else dflt.
+// A count from the environment variable `name` (a whole number >= 0), else dflt: the stretch
+// length of a streamed pass (FEAPREP_OPENCL_STREAM, 0: never) and the bound below which a pass
+// is evaluated on the host (FEAPREP_OPENCL_HOST_BELOW, 0: never).
 long count_from_env(const char* name, long dflt) {
   const char* e = std::getenv(name);
   if (!e || !*e) return dflt;

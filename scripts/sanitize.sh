@@ -29,7 +29,7 @@ step_done() { echo "[sanitize] $1 done at $((SECONDS - start)) s"; }
 # tree 610 -> 402 s on 2 cores, measured 2026-12-23; CLI11's header-only code is half of that
 # in every file that includes it), and the suite gives the same results. -O1, as the
 # sanitizers' own documentation suggests (GCC at -O3 took twice as long), NDEBUG as in the
-# shipped build; the test programs' own code at -O0 (tests/CMakeLists.txt).
+# shipped build (the six test files that only drive the command at -O0: tests/CMakeLists.txt).
 # The CGAL checker is the plain build's when there is an up-to-date one (it is uninstrumented
 # in these builds anyway; tests/check/CMakeLists.txt).
 # targets: empty = all.
