@@ -88,8 +88,31 @@ void simplify_in_parts(PassState* whole, const SimplifyOptions& options, kernels
   SimplifyOptions part_options = options;
   part_options.compact_below = 0;  // compacting renames every vertex and face: not inside a part
 
+  // What the parts' set-up reads of the mesh, read before they start: once they run, one
+  // part's collapses change faces that another's set-up would read. Per live vertex its
+  // coordinate along the axis; per face its stretch along the axis and its region (-1: dead).
+  std::vector<double> coord(whole->live.size());
+  for (size_t i = 0; i < whole->live.size(); ++i) coord[i] = m.point(Mesh::VertexHandle(whole->live[i]))[axis];
+  struct FaceSpan {
+    double lo = INFINITY, hi = -INFINITY;
+    int region = -1;
+  };
+  std::vector<FaceSpan> span(m.n_faces());
+  for (auto f : m.faces()) {
+    FaceSpan& fs = span[f.idx()];
+    Mesh::HalfedgeHandle h = m.halfedge_handle(f);
+    for (int c = 0; c < 3; ++c, h = m.next_halfedge_handle(h)) {
+      const double x = m.point(m.to_vertex_handle(h))[axis];
+      fs.lo = std::min(fs.lo, x);
+      fs.hi = std::max(fs.hi, x);
+    }
+    fs.region = m.property(s.region, f);
+  }
+
   std::vector<Part> parts(k);
-  for (int p = 0; p < k; ++p) {
+  // A part's own state, made on the thread that runs it (side by side, the parts' set-ups
+  // then take half the time).
+  auto set_up = [&](int p) {
     Part& P = parts[p];
     PassState& ps = P.st;
     const double a = p == 0 ? -INFINITY : cuts[p - 1], b = p == k - 1 ? INFINITY : cuts[p];
@@ -106,31 +129,28 @@ void simplify_in_parts(PassState* whole, const SimplifyOptions& options, kernels
     ps.stuck.assign(nv, 0);
     ps.dirty.assign(nv, 1);
     ps.blocked.assign(nv, 0);
-    for (int v : whole->live)
-      if (ps.inside.holds(m.point(Mesh::VertexHandle(v))[axis])) ps.live.push_back(v);
+    for (size_t i = 0; i < whole->live.size(); ++i)
+      if (ps.inside.holds(coord[i])) ps.live.push_back(whole->live[i]);
     ps.live_vertices = static_cast<long>(ps.live.size());
     // the faces that reach into the stretch: the part's live faces (a region's last face may
     // be one across a cut, counted in both parts: it stays, as no part changes it)
     // (a face that a part changes lies inside its stretch before and after: the flags hold)
     ps.region_faces.assign(whole->region_faces.size(), 0);
-    P.faces.assign(m.n_faces(), 0);
-    for (auto f : m.faces()) {
-      double flo = INFINITY, fhi = -INFINITY;
-      for (auto v : m.fv_range(f)) {
-        flo = std::min(flo, m.point(v)[axis]);
-        fhi = std::max(fhi, m.point(v)[axis]);
-      }
-      if (fhi < a || flo > b) continue;
-      P.faces[f.idx()] = 1;
-      ++ps.region_faces[m.property(s.region, f)];
+    P.faces.assign(span.size(), 0);
+    for (size_t f = 0; f < span.size(); ++f) {
+      const FaceSpan& fs = span[f];
+      if (fs.region < 0 || fs.hi < a || fs.lo > b) continue;
+      P.faces[f] = 1;
+      ++ps.region_faces[fs.region];
       ++ps.live_faces;
     }
     ps.grid_faces = P.faces.data();
     P.faces_at_start = ps.live_faces;
     P.vertices_at_start = ps.live_vertices;
-  }
+  };
 
   parallel_for(k, side_by_side ? whole->threads : 1, 1, [&](long p) {
+    set_up(static_cast<int>(p));
     Part& P = parts[p];
     kernels::Backend* b = side_by_side ? own[p].get() : backend;
     if (side_by_side) b->start_run(whole->table);
