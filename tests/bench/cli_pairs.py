@@ -17,13 +17,15 @@ In ARGS, words of the form NAME=VALUE with an upper-case NAME are set in the run
 
 Prints per configuration the median of each phase and of the total, the faces out, and for each
 configuration after the first the median over the rounds of t_first / t_config (above 1: that
-configuration faster) with its range. Every run must give the same faces out as the first
+configuration faster) with its range, a 95% bootstrap interval of that median, and the rounds in
+which the configuration was faster. Every run must give the same faces out as the first
 configuration's first run (the backends give the same mesh), else it stops with an error;
 --any-faces allows configurations that give different meshes (--parts 2 against --parts 4).
 """
 import argparse
 import json
 import os
+import random
 import statistics
 import subprocess
 import sys
@@ -49,6 +51,17 @@ def run_once(exe, part, args, out):
     if s.get("backend_notice"):
         sys.exit(f"cli_pairs: {' '.join(cmd)}: {s['backend_notice']}")
     return s
+
+
+def median_interval(values, resamples=2000, seed=1):
+    """A 95% interval for the median of `values`: the percentile bootstrap (the rounds drawn
+    again with replacement, `resamples` times, from a fixed seed, so the same rounds give the
+    same interval). With a handful of rounds it is wide: that width is the point. An interval
+    that holds 1 means the rounds cannot tell the two configurations apart."""
+    rng = random.Random(seed)
+    n = len(values)
+    medians = sorted(statistics.median(rng.choice(values) for _ in range(n)) for _ in range(resamples))
+    return medians[int(0.025 * resamples)], medians[int(0.975 * resamples) - 1]
 
 
 def main():
@@ -90,8 +103,11 @@ def main():
     first = configs[0][0]
     for name, _ in configs[1:]:
         ratio = [x / y for x, y in zip(times[first]["total"], times[name]["total"])]
+        lo, hi = median_interval(ratio)
+        above = sum(1 for q in ratio if q > 1)
         print(f"{first} / {name}, per round: median x {statistics.median(ratio):.3f} "
-              f"(range {min(ratio):.3f}-{max(ratio):.3f})")
+              f"(range {min(ratio):.3f}-{max(ratio):.3f}; 95% interval of the median "
+              f"{lo:.3f}-{hi:.3f}; {name} faster in {above} of {len(ratio)} rounds)")
 
 
 if __name__ == "__main__":
