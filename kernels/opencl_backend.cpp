@@ -390,11 +390,10 @@ class OpenClBackend final : public Backend {
   std::string device() const override { return name_ + (fp64_ ? "" : " (float)"); }
   std::string notice() const override { return notice_; }
   int threads_used() const override { return cpu_->threads_used(); }
+  bool last_on_host() const override { return on_host_; }
   // Another backend on the same device and program (built once per process), with a queue,
   // kernels and buffers of its own: a part of the surface simplified beside others
   // (simplify/parts.cpp). After a fallback, the CPU backend.
-  bool last_on_host() const override { return on_host_; }
-
   std::unique_ptr<Backend> single_threaded() const override {
     if (fallen_back()) return make_cpu_backend(1);
     try {

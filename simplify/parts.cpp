@@ -34,13 +34,10 @@ struct Part {
   long faces_at_start = 0, vertices_at_start = 0;
 };
 
-// The cuts: k - 1 positions along `axis` at the quantiles of the live vertices' coordinates,
+// The cuts: k - 1 positions at the quantiles of x (the live vertices' coordinates along the axis),
 // each midway between two distinct coordinates (a CAD part's plane across the axis holds
 // thousands of vertices at one coordinate: a cut through it would leave all of them near it).
-std::vector<double> place_cuts(const Mesh& m, const std::vector<int>& live, int axis, int k) {
-  std::vector<double> x;
-  x.reserve(live.size());
-  for (int v : live) x.push_back(m.point(Mesh::VertexHandle(v))[axis]);
+std::vector<double> place_cuts(std::vector<double> x, int k) {
   std::sort(x.begin(), x.end());
   std::vector<double> cuts;
   for (int p = 1; p < k; ++p) {
@@ -73,7 +70,10 @@ void simplify_in_parts(PassState* whole, const SimplifyOptions& options, kernels
   }
   const Vec3 ext = hi - lo;
   const int axis = longest_axis(ext[0], ext[1], ext[2]);
-  const std::vector<double> cuts = place_cuts(m, whole->live, axis, options.parts);
+  // per live vertex its coordinate along the axis (the cuts', and the parts' set-up's)
+  std::vector<double> coord(whole->live.size());
+  for (size_t i = 0; i < whole->live.size(); ++i) coord[i] = m.point(Mesh::VertexHandle(whole->live[i]))[axis];
+  const std::vector<double> cuts = place_cuts(coord, options.parts);
   if (cuts.empty()) return;
   const int k = static_cast<int>(cuts.size()) + 1;
   // Rings stay this far from a cut: far more than the intersection test's tolerance, so a
@@ -89,10 +89,8 @@ void simplify_in_parts(PassState* whole, const SimplifyOptions& options, kernels
   part_options.compact_below = 0;  // compacting renames every vertex and face: not inside a part
 
   // What the parts' set-up reads of the mesh, read before they start: once they run, one
-  // part's collapses change faces that another's set-up would read. Per live vertex its
-  // coordinate along the axis; per face its stretch along the axis and its region (-1: dead).
-  std::vector<double> coord(whole->live.size());
-  for (size_t i = 0; i < whole->live.size(); ++i) coord[i] = m.point(Mesh::VertexHandle(whole->live[i]))[axis];
+  // part's collapses change faces that another's set-up would read. Besides `coord`, per face
+  // its stretch along the axis and its region (-1: dead).
   struct FaceSpan {
     double lo = INFINITY, hi = -INFINITY;
     int region = -1;
