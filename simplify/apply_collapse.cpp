@@ -21,7 +21,16 @@ void apply_collapse(PassState* st, ApplyScope* scope, const Candidate& c, const 
       ++scope->deleted[r];
       ++scope->faces_removed;
     }
-  for (int z = 0; z < n_zones; ++z) st->zones->face[zone_ids[z]] = face[zone_slot[z]].idx();
+  // every zone of the ring to its new face (the ring's faces carried no others: zone_ids holds
+  // them all); kept in the faces' lists too
+  {
+    int ring_faces[FEAPREP_MAX_VALENCE];
+    for (int k = 0; k < nf; ++k) ring_faces[k] = face[k].idx();
+    std::vector<int>& to = scope->zone_to;
+    to.resize(n_zones);
+    for (int z = 0; z < n_zones; ++z) to[z] = ring_faces[zone_slot[z]];
+    st->zones->move_ring(ring_faces, nf, zone_ids, to.data(), n_zones);
+  }
   // the ring, for the grid: surviving slot k becomes (u_j, u_k, u_{k+1}), in this cyclic order
   int u[FEAPREP_MAX_VALENCE];
   Vec3 p[FEAPREP_MAX_VALENCE];

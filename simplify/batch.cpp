@@ -12,7 +12,7 @@
 
 namespace feaprep {
 
-void gather_candidates(const Surface& s, const ErrorZones& zones, const ZoneIndex& index, const std::vector<int>& chosen,
+void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vector<int>& chosen,
                        const std::vector<std::uint32_t>& allowed, int threads,
                        kernels::HostArray<Mesh::HalfedgeHandle>* ring_scratch, PassCandidates* out,
                        GatherStream* stream) {
@@ -47,10 +47,7 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const ZoneInde
     c.allowed = allowed[chosen[i]];
     int nz = 1;
     const int nf = c.open ? c.n - 1 : c.n;
-    for (int k = 0; k < nf; ++k) {
-      const int* first = nullptr;
-      nz += index.zones_on(m.face_handle(h[k]).idx(), &first);
-    }
+    for (int k = 0; k < nf; ++k) nz += zones.zones_on(m.face_handle(h[k]).idx());
     n_zones[i] = nz;
   });
 
@@ -124,14 +121,11 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const ZoneInde
     L.zone_id[z] = zones.of_vertex[c.v.idx()];  // its own zone
     L.zone_hint[z++] = -1;
     const int nf = c.open ? c.n - 1 : c.n;
-    for (int k = 0; k < nf; ++k) {
-      const int* first_zone = nullptr;
-      const int cnt = index.zones_on(m.face_handle(h[k]).idx(), &first_zone);
-      for (int t = 0; t < cnt; ++t) {
-        L.zone_id[z] = first_zone[t];
+    for (int k = 0; k < nf; ++k)
+      zones.for_each_on(m.face_handle(h[k]).idx(), [&](int zone) {
+        L.zone_id[z] = zone;
         L.zone_hint[z++] = static_cast<std::int8_t>(k);
-      }
-    }
+      });
   };
   const long stretch = stream ? stream->begin() : 0;
   if (stretch <= 0) {

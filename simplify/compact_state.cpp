@@ -127,13 +127,22 @@ void compact_pass_state(PassState* st) {
   const long nv = static_cast<long>(st->s->mesh.n_vertices());
   // per vertex, and per zone its face; each array on its own, side by side
   std::vector<int>& zone_face = st->zones->face;
-  parallel_for(7, st->threads, 1, [&](long k) {
+  const long nf = static_cast<long>(st->s->mesh.n_faces());
+  // the faces' list heads cover every old slot first (a face made after them has no zones)
+  if (st->zones->first.size() < fmap.size()) {
+    st->zones->first.resize(fmap.size(), -1);
+    st->zones->count.resize(fmap.size(), 0);
+  }
+  parallel_for(9, st->threads, 1, [&](long k) {
     switch (k) {
       case 0: move_to(&st->zones->of_vertex, vmap, nv); break;
       case 1: move_to(&st->stuck, vmap, nv); break;
       case 2: move_to(&st->dirty, vmap, nv); break;
       case 3: move_to(&st->survey.curvature, vmap, nv); break;
       case 4: move_to(&st->survey.allowed, vmap, nv); break;
+      // (the zones' lists run through the zones, whose ids stay: only their heads move)
+      case 6: move_to(&st->zones->first, fmap, nf); break;
+      case 7: move_to(&st->zones->count, fmap, nf); break;
       case 5:
         st->blocked.assign(nv, 0);  // all 0 between passes
         st->live.resize(nv);
@@ -147,8 +156,6 @@ void compact_pass_state(PassState* st) {
           }
     }
   });
-  // the zone index's face slots are set again by the next pass
-  st->zone_index.clear_slots();
   // the grid's copies name faces by index
   if (st->grid_ready) st->grid.rename(fmap, vmap, static_cast<int>(st->s->mesh.n_faces()), st->threads);
 }

@@ -162,7 +162,14 @@ GeneralOutcome try_general_removal(PassState* st, ApplyScope* scope, const Simpl
     m.property(st->s->original_face, made[t]) = origin_of[tr.tri[t][0]];
     if (st->grid_ready) st->grid.add(m, made[t], scope->pool);
   }
-  for (int z = 0; z < n_zones; ++z) st->zones->face[zone_ids[z]] = made[zt[z]].idx();
+  {
+    int cleared[FEAPREP_MAX_VALENCE];
+    for (int k = 0; k < n; ++k) cleared[k] = old_face[k].idx();
+    std::vector<int>& to = scope->zone_to;
+    to.resize(n_zones);
+    for (int z = 0; z < n_zones; ++z) to[z] = made[zt[z]].idx();
+    st->zones->move_ring(cleared, n, zone_ids, to.data(), n_zones);
+  }
   scope->delta += dv;
   scope->quota[region] -= 2;
   scope->deleted[region] += 2;

@@ -7,9 +7,10 @@
 // thread each. A part removes only vertices whose ring lies strictly inside its stretch, a
 // margin away from the cuts; such a removal reads and writes only that ring, so parts never
 // touch the same vertex or face. Each keeps its own grid of the faces that reach into its
-// stretch (the faces across a cut are never changed by either part), its own zone index (the
-// zones it has taken up), and a 1/k share of the volume budget. The vertices near a cut are
-// left to the passes over the whole surface that follow.
+// stretch (the faces across a cut are never changed by either part) and a 1/k share of the
+// volume budget; the zones' lists by face are shared (a part moves only the zones of its own
+// rings' faces). The vertices near a cut are left to the passes over the whole surface that
+// follow.
 // The cuts depend on the surface only, and each part's passes run in its own order, so the
 // result is the same on any number of threads and on any backend.
 #include "simplify/parts.h"
@@ -27,7 +28,6 @@ namespace {
 // One part's state and books.
 struct Part {
   PassState st;
-  std::vector<int> own_zones;  // ascending
   std::vector<std::uint8_t> faces;  // per face: it reaches into the part's stretch
   std::vector<PassResult> passes;
   std::vector<long> faces_after;  // the part's faces after each pass (those across a cut included)
@@ -37,14 +37,23 @@ struct Part {
 // The cuts: k - 1 positions at the quantiles of x (the live vertices' coordinates along the axis),
 // each midway between two distinct coordinates (a CAD part's plane across the axis holds
 // thousands of vertices at one coordinate: a cut through it would leave all of them near it).
+// Only the quantiles and the next coordinate above each are needed, so x is partitioned around
+// them (linear) rather than sorted: the same cuts, and the sort was serial time before the
+// parts start (fandisk: 6,475 coordinates).
 std::vector<double> place_cuts(std::vector<double> x, int k) {
-  std::sort(x.begin(), x.end());
   std::vector<double> cuts;
+  size_t from = 0;  // x[from ..) holds the coordinates not below the last quantile
   for (int p = 1; p < k; ++p) {
     const size_t q = x.size() * p / k;
-    const auto above = std::upper_bound(x.begin() + q, x.end(), x[q]);
-    if (above == x.end()) continue;
-    const double c = 0.5 * (x[q] + *above);
+    if (q < from || q >= x.size()) continue;
+    std::nth_element(x.begin() + from, x.begin() + q, x.end());
+    // the smallest coordinate above x[q] lies after it (nth_element: none after is below)
+    double above = INFINITY;
+    for (size_t i = q + 1; i < x.size(); ++i)
+      if (x[i] > x[q]) above = std::min(above, x[i]);
+    from = q;
+    if (!std::isfinite(above)) continue;
+    const double c = 0.5 * (x[q] + above);
     if (cuts.empty() || c > cuts.back()) cuts.push_back(c);
   }
   return cuts;
@@ -117,7 +126,6 @@ void simplify_in_parts(PassState* whole, const SimplifyOptions& options, kernels
     ps.s = whole->s;
     ps.zones = whole->zones;
     ps.table = whole->table;
-    ps.own_zones = &P.own_zones;
     ps.inside = {axis, a + margin, b - margin};
     ps.volume.budget = whole->volume.budget / k;
     ps.eval = whole->eval;
@@ -157,12 +165,6 @@ void simplify_in_parts(PassState* whole, const SimplifyOptions& options, kernels
       const PassResult r = run_pass(&P.st, part_options, b);
       P.passes.push_back(r);
       P.faces_after.push_back(P.st.live_faces);
-      // the zones taken up by this pass's removals join the part's index
-      const size_t had = P.own_zones.size();
-      for (const Candidate& c : P.st.candidates.list)
-        if (m.status(c.v).deleted()) P.own_zones.push_back(whole->zones->of_vertex[c.v.idx()]);
-      std::sort(P.own_zones.begin() + had, P.own_zones.end());
-      std::inplace_merge(P.own_zones.begin(), P.own_zones.begin() + had, P.own_zones.end());
       // stop where the whole surface's passes would start on general removal (simplify.cpp)
       if (r.removed() == 0 ||
           (options.general_removal && r.half_edge < options.general_removal_start * before))

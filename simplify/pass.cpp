@@ -375,18 +375,9 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
   res.candidates = static_cast<long>(chosen.size());
   res.t_select = seconds_since(t0);
 
-  // 2. gather rows; index zones by face; grid for the intersection tests
+  // 2. gather rows (the zones of the ring faces from their lists: ErrorZones::move_ring keeps
+  // them); the grid for the intersection tests is built when the apply step first needs it
   t0 = Clock::now();
-  if (static_cast<long>(chosen.size()) * 64 < static_cast<long>(m.n_faces())) {
-    // few candidates: index only the faces whose zones they carry, their rings
-    std::vector<int> ring_faces;
-    ring_faces.reserve(8 * chosen.size());
-    for (int v : chosen)
-      for (auto f : m.vf_range(Mesh::VertexHandle(v))) ring_faces.push_back(f.idx());
-    st->zone_index.faces(*st->zones, ring_faces, static_cast<long>(m.n_faces()), st->threads, st->own_zones);
-  } else {
-    st->zone_index.by_face(*st->zones, static_cast<long>(m.n_faces()), st->threads, st->own_zones);
-  }
   PassCandidates& pc = st->candidates;
   const kernels::ZoneTable& table = st->table;
   // A backend may take the candidates stretch by stretch as they are written, and start on
@@ -403,7 +394,7 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
     long begin() override { return stretch = backend->begin_stream(layout, table, eval); }
     void filled(long g0, long g1) override { backend->stream_filled(g0, g1); }
   } to_backend(backend, &pc.layout, table, st->eval);
-  gather_candidates(s, *st->zones, st->zone_index, chosen, survey.allowed, st->threads, &st->ring_scratch, &pc, &to_backend);
+  gather_candidates(s, *st->zones, chosen, survey.allowed, st->threads, &st->ring_scratch, &pc, &to_backend);
   res.t_gather = seconds_since(t0);
 
   // 3. kernels

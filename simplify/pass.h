@@ -51,12 +51,10 @@ struct PassCandidates {
 // What lives across passes.
 struct PassState {
   Surface* s = nullptr;
-  ErrorZones* zones = nullptr;     // the run's zones (shared by the parts of a split run)
-  ZoneIndex zone_index;            // faces -> zones, this pass's
-  // A part of the surface on its own (parts.cpp): its zones (ascending; null = every zone),
-  // the stretch its candidates' rings must lie in, and the faces its grid keeps (per face: it
-  // reaches into the part's stretch; null = every face).
-  const std::vector<int>* own_zones = nullptr;
+  ErrorZones* zones = nullptr;     // the run's zones, and faces -> zones (shared by the parts of a split run)
+  // A part of the surface on its own (parts.cpp): the stretch its candidates' rings must lie
+  // in, and the faces its grid keeps (per face: it reaches into the part's stretch; null =
+  // every face).
   AxisRange inside;
   const std::uint8_t* grid_faces = nullptr;
   kernels::ZoneTable table;  // zones.sphere for the backend, set once per run
@@ -106,6 +104,7 @@ struct alignas(kCacheLine) ApplyScope {
   std::vector<long, CacheLineAllocator<long>> deleted;  // per region: faces it deleted
   long faces_removed = 0, vertices_removed = 0;
   int pool = 0;                      // grid pool of this scope
+  std::vector<int> zone_to;          // scratch: the new face of each zone of a removal
   PassResult res;
   bool admits(double dv) const { return delta + dv >= lo && delta + dv <= hi; }
 };
@@ -140,7 +139,7 @@ struct GatherStream {
   virtual long begin() = 0;
   virtual void filled(long g0, long g1) = 0;
 };
-void gather_candidates(const Surface& s, const ErrorZones& zones, const ZoneIndex& index, const std::vector<int>& chosen,
+void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vector<int>& chosen,
                        const std::vector<std::uint32_t>& allowed, int threads,
                        kernels::HostArray<Mesh::HalfedgeHandle>* ring_scratch, PassCandidates* out,
                        GatherStream* stream = nullptr);

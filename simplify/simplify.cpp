@@ -102,7 +102,7 @@ double enclosed_volume(const Mesh& m, int threads) {
   constexpr int kParts = 8;
   const long n = static_cast<long>(m.n_faces());
   double part_v6[kParts] = {};
-  parallel_for(kParts, n < 65536 ? 1 : threads, 1, [&](long part) {
+  parallel_for(kParts, n < 4096 ? 1 : threads, 1, [&](long part) {
     double v6 = 0;
     for (long i = n * part / kParts; i < n * (part + 1) / kParts; ++i) {
       const Mesh::FaceHandle f(static_cast<int>(i));
@@ -224,6 +224,10 @@ SimplifySummary simplify(Surface* s, const std::vector<double>& radii, const Sim
   sum.device = backend->device();
   if (!backend->notice().empty()) sum.backend_notice = backend->notice();  // (or a part's: parts.cpp)
   sum.max_zone_use = max_zone_use(m, zones, st.threads);
+  // Every removal moved the zones of its ring through the faces' lists, and gathered the next
+  // candidates' zones from them: a zone missing from its face's list would have gone untested
+  // since (a check in O(zones + faces), 0.1 ms on fandisk).
+  FEAPREP_ASSERT(zones.lists_match_faces());
   compact_surface(s);
   sum.faces_out = static_cast<long>(m.n_faces());
   sum.vertices_out = static_cast<long>(m.n_vertices());

@@ -26,7 +26,6 @@ bool page_aligned(const void* p) { return reinterpret_cast<std::uintptr_t>(p) % 
 struct GatherCase {
   Surface s;
   ErrorZones zones;
-  ZoneIndex index;
   std::vector<int> chosen;
   std::vector<std::uint32_t> allowed;
 };
@@ -45,7 +44,7 @@ void make_case(int every, GatherCase* c) {
   c->zones.init(c->s, std::vector<double>(m.n_vertices(), 0.2), 1);
   for (auto v : m.vertices())
     if (v.idx() % every == 0) c->zones.face[v.idx()] = m.face_handle(m.halfedge_handle(v)).idx();
-  c->index.by_face(c->zones, static_cast<long>(m.n_faces()), 1);
+  c->zones.index_faces(static_cast<long>(m.n_faces()));
   std::vector<double> curvature(m.n_vertices(), 0.0);
   std::vector<int> eligible(m.n_vertices());
   std::iota(eligible.begin(), eligible.end(), 0);
@@ -67,7 +66,7 @@ TEST(Batch, GatherLaysOutEveryCandidateOnceRowByRowWithItsRingAndZones) {
   for (int threads : {1, 2}) {
     kernels::HostArray<Mesh::HalfedgeHandle> scratch;
     PassCandidates pc;
-    gather_candidates(s, zones, gc.index, chosen, allowed, threads, &scratch, &pc);
+    gather_candidates(s, zones, chosen, allowed, threads, &scratch, &pc);
     const kernels::PassLayout& L = pc.layout;
     ASSERT_EQ(L.candidates(), static_cast<long>(chosen.size()));
     ASSERT_GT(L.rows.size(), 1u);
@@ -179,19 +178,19 @@ TEST(Batch, AStreamedGatherHandsOverEachStretchOnceWrittenAndLaysOutTheSame) {
 
   kernels::HostArray<Mesh::HalfedgeHandle> scratch;
   PassCandidates ref;
-  gather_candidates(s, zones, gc.index, chosen, allowed, 1, &scratch, &ref);
+  gather_candidates(s, zones, chosen, allowed, 1, &scratch, &ref);
   const kernels::PassLayout& R = ref.layout;
   for (int threads : {1, 2}) {
     for (long length : {37L, 0L}) {
       PassCandidates pc;
-      gather_candidates(s, zones, gc.index, chosen, allowed, threads, &scratch, &pc);  // sizes the arrays
+      gather_candidates(s, zones, chosen, allowed, threads, &scratch, &pc);  // sizes the arrays
       kernels::PassLayout& L = pc.layout;
       std::fill(L.position.data(), L.position.data() + L.position.size(), NAN);  // not yet written
       Recorder rec;
       rec.length = length;
       rec.layout = &L;
       rec.reference = &R;
-      gather_candidates(s, zones, gc.index, chosen, allowed, threads, &scratch, &pc, &rec);
+      gather_candidates(s, zones, chosen, allowed, threads, &scratch, &pc, &rec);
       // stretches of `length`, in order, covering every candidate once; none when 0 is asked
       if (length == 0) {
         EXPECT_TRUE(rec.stretches.empty());
