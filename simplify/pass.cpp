@@ -258,8 +258,9 @@ std::vector<ApplyScope> make_scopes(const PassState& st, int n) {
 // Applies `which` (candidate indices, in order) in slabs across `axis`, side by side, and returns
 // the candidates left for the caller to apply alone.
 //
-// The cuts sit at quantiles of the candidates' positions (on a cell boundary of the grid when
-// there is one: no cell is written from two slabs). A candidate whose ring box (with a margin)
+// The cuts sit at quantiles of the candidates' positions (on the grid's lattice when there is a
+// grid: its cell boundaries on more than one thread, so that no cell is written from two slabs;
+// on one thread the slabs run one after the other, in cells that may be coarser, pass.h). A candidate whose ring box (with a margin)
 // lies between two cuts belongs to that slab; the slabs run side by side, in any order, each
 // candidate of a slab in candidate order. That is safe because a collapse reads and writes only
 // its own 1-ring and the 1-ring of its destination, and queries the grid only inside its ring's
@@ -300,7 +301,7 @@ std::vector<long> apply_in_slabs(PassState* st, const SimplifyOptions& options, 
       double x = 0.5 * (sample[q] + *above);
       if (st->grid_ready) {
         x = st->grid.cell_boundary(axis, x);
-        if (x <= sample[q]) x += st->grid.cell();  // the boundary at or above the midpoint
+        if (x <= sample[q]) x += st->grid.lattice();  // the boundary at or above the midpoint
       }
       if (clear_of_samples(x)) c = x;
       q = static_cast<size_t>(std::upper_bound(sample.begin(), sample.end(), x) - sample.begin());
@@ -352,7 +353,8 @@ PassResult run_pass(PassState* st, const SimplifyOptions& options, kernels::Back
   // 1. survey, sort, independent set
   auto t0 = Clock::now();
   // The grid is rebuilt (on demand, st->query_grid) when its faces have grown (4x fewer faces:
-  // edges about 2x longer) or when the copies of changed faces outnumber the live faces.
+  // edges about 2x longer) or when the copies of changed faces outnumber the live faces 4 to 1
+  // (copies in cells of the lattice's size, whatever the cells' size: FaceGrid::build).
   if (!st->grid_ready || st->live_faces * 4 < st->grid.faces_at_build() ||
       st->grid.added_since_build() > 4 * st->live_faces)
     st->grid_ready = false;

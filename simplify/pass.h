@@ -82,14 +82,17 @@ struct PassState {
   int threads = 1;
 
   // The grid, built now if it is not (it then reflects the surface as it is at this moment).
-  // Never called while two scopes run side by side (run_pass builds it before).
+  // Never called while two scopes run side by side (run_pass builds it before). On one thread
+  // (a part side by side with others, or a run on one thread) no two scopes ever run side by
+  // side, so its cells may be coarser than the lattice the slabs are cut on (FaceGrid::build).
   FaceGrid& query_grid() {
     if (!grid_ready) {
-      grid.build(s->mesh, 2 * live_faces + 4096, threads, grid_faces);
+      grid.build(s->mesh, 2 * live_faces + 4096, threads, grid_faces, threads == 1 ? kCoarsenAlone : 1);
       grid_ready = true;
     }
     return grid;
   }
+  static constexpr int kCoarsenAlone = 2;  // (3 walked more faces per query than it saved on cells)
 };
 
 // The books of one stretch of the apply phase: the whole pass, or one of the slabs of the

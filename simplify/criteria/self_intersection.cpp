@@ -304,12 +304,7 @@ BoxedFace boxed_from(int face, const QBox& q) {
 
 }  // namespace
 
-BoxedFace FaceGrid::boxed(int face, const Vec3& a, const Vec3& b, const Vec3& c) const {
-  const std::array<Vec3, 2> x = box_of(a, b, c);
-  return boxed_from(face, quantize(x[0], x[1]));
-}
-
-void FaceGrid::build(const Mesh& m, long max_cells, int threads, const std::uint8_t* keep) {
+void FaceGrid::build(const Mesh& m, long max_cells, int threads, const std::uint8_t* keep, int coarsen) {
   // boxes of the live faces (in parallel, in face order); the cell is about their mean extent.
   // The buffers are kept across builds: a first build on a large part fills 100 MB, and
   // allocating and zeroing that again each time costs more than filling it.
@@ -376,15 +371,25 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads, const std::uint
     cell *= 1.25;
   }
   origin_ = lo;
+  // Cells of side `side` along each axis, and the quanta per cell: as many as int16 holds for the
+  // longest axis (at most 2^10). Returns the shift (quanta per cell = 2^shift).
+  auto lay_out = [&](double side, int* dim) {
+    int longest = 1, shift = 0;
+    for (int c = 0; c < 3; ++c) {
+      dim[c] = std::max(1, static_cast<int>(ext[c] / side) + 1);
+      longest = std::max(longest, dim[c]);
+    }
+    while (shift < 10 && (static_cast<long>(longest) << (shift + 1)) <= kMaxQuanta) ++shift;
+    return shift;
+  };
+  lattice_ = cell;
+  inv_lattice_ = 1.0 / cell;
+  lattice_shift_ = lay_out(cell, lattice_dim_);  // the quanta cells of this size would have
+  lattice_inv_quantum_ = inv_lattice_ * (1 << lattice_shift_);
+  cell *= std::max(1, coarsen);  // (fewer cells than max_cells, and fewer quanta per axis)
   cell_ = cell;
   inv_cell_ = 1.0 / cell;
-  int longest = 1;
-  for (int c = 0; c < 3; ++c) {
-    dim_[c] = std::max(1, static_cast<int>(ext[c] / cell) + 1);
-    longest = std::max(longest, dim_[c]);
-  }
-  shift_ = 0;
-  while (shift_ < 10 && (static_cast<long>(longest) << (shift_ + 1)) <= kMaxQuanta) ++shift_;
+  shift_ = lay_out(cell, dim_);
   inv_quantum_ = inv_cell_ * (1 << shift_);
   for (int c = 0; c < 3; ++c) qmax_[c] = (dim_[c] << shift_) - 1;
   // The cells in memory: the axis with the most cells outermost, the one with the fewest
@@ -470,18 +475,33 @@ long FaceGrid::added_since_build() const {
 }
 
 double FaceGrid::cell_boundary(int axis, double x) const {
-  return origin_[axis] + std::round((x - origin_[axis]) * inv_cell_) * cell_;
+  return origin_[axis] + std::round((x - origin_[axis]) * inv_lattice_) * lattice_;
+}
+
+long FaceGrid::lattice_copies(const Vec3& lo, const Vec3& hi) const {
+  // quantize's rounding, in the lattice's quanta
+  auto cell_of = [&](double x, int k) {
+    const double t = (x - origin_[k]) * lattice_inv_quantum_;
+    const int qmax = (lattice_dim_[k] << lattice_shift_) - 1;
+    return (!(t > 0) ? 0 : (t >= qmax ? qmax : static_cast<int>(t))) >> lattice_shift_;
+  };
+  long n = 1;
+  for (int k = 0; k < 3; ++k) n *= cell_of(hi[k], k) - cell_of(lo[k], k) + 1;
+  return n;
 }
 
 void FaceGrid::add(const Mesh& m, Mesh::FaceHandle f, int pool) {
   std::array<int, 3> corner;
   const std::array<Vec3, 2> x = face_box(m, f, &corner);
+  pools_[pool].copies += lattice_copies(x[0], x[1]);
   add(boxed_from(f.idx(), quantize(x[0], x[1])), corner, pool);
 }
 
 void FaceGrid::add(Mesh::FaceHandle f, const std::array<int, 3>& corner, const Vec3& a, const Vec3& b, const Vec3& c,
                    int pool) {
-  add(boxed(f.idx(), a, b, c), corner, pool);
+  const std::array<Vec3, 2> x = box_of(a, b, c);
+  pools_[pool].copies += lattice_copies(x[0], x[1]);
+  add(boxed_from(f.idx(), quantize(x[0], x[1])), corner, pool);
 }
 
 void FaceGrid::add(BoxedFace b, const std::array<int, 3>& corner, int pool) {
@@ -491,7 +511,6 @@ void FaceGrid::add(BoxedFace b, const std::array<int, 3>& corner, int pool) {
     for (int y = b.lo[1] >> shift_; y <= b.hi[1] >> shift_; ++y)
       for (int x = b.lo[0] >> shift_; x <= b.hi[0] >> shift_; ++x) {
         const long c = cell_index(x, y, z);
-        ++pools_[pool].copies;
         // into a free slot of the cell's newest node, else a new node in front (cells are
         // written by one caller at a time, whichever pool holds their nodes)
         if (head_[c] >= 0) {

@@ -118,7 +118,7 @@ class alignas(kCacheLine) NodePool {
   const Node& operator[](int i) const { return blocks_[i >> kBlockBits][i & ((1 << kBlockBits) - 1)]; }
   Node& at(int i) { return blocks_[i >> kBlockBits][i & ((1 << kBlockBits) - 1)]; }
   size_t size() const { return size_; }  // nodes
-  size_t copies = 0;                      // copies stored (counted by FaceGrid::add)
+  size_t copies = 0;                      // copies added, in cells of the lattice (FaceGrid::add)
   void clear() { size_ = copies = 0; }    // keeps the blocks
 
  private:
@@ -132,16 +132,23 @@ class FaceGrid {
   static constexpr int kPools = 9;
 
   // Indexes every live face of m in cells of about the mean face extent (enlarged so that the
-  // grid has at most about max_cells cells).
+  // grid has at most about max_cells cells), or `coarsen` times that.
   // With `keep`, only the faces f with keep[f] != 0 (their status is read only for those: a
   // part of the surface simplified beside others keeps the faces that reach into its stretch,
   // while the others change theirs, simplify/parts.cpp).
-  void build(const Mesh& m, long max_cells, int threads, const std::uint8_t* keep = nullptr);
+  // The cuts of cell_boundary stay on the lattice of the mean extent whatever `coarsen`, so the
+  // cells' size changes no result (a query reports a superset of the faces near it, and its
+  // tests are exact), only the time. Cells twice as large take fandisk on one thread 2% fewer
+  // instructions (228.1 -> 223.4 million: fewer cells walked per query, fewer copies per face
+  // added or built); but then not every cut is a cell boundary, so callers adding side by side
+  // need coarsen 1.
+  void build(const Mesh& m, long max_cells, int threads, const std::uint8_t* keep = nullptr, int coarsen = 1);
   // [lo, hi] in the grid's quanta (clamped to the grid: a box beyond an end keeps touching that
   // end, so overlaps are never lost).
   QBox quantize(const Vec3& lo, const Vec3& hi) const;
   double quantum() const { return cell_ / (1 << shift_); }
   double cell() const { return cell_; }  // a cell's side
+  double lattice() const { return lattice_; }  // the spacing of cell_boundary's cuts
   // Makes f findable at its current position (after a collapse changed it, or a new face),
   // with its corners as m has them now. Callers adding side by side use different pools and
   // cells (see cell_boundary).
@@ -159,11 +166,14 @@ class FaceGrid {
   // and old vertex v is vertex_map[v]. Every copy follows its face; copies of faces that are
   // gone stay stale for good. The cells stay as they are.
   void rename(const std::vector<int>& face_map, const std::vector<int>& vertex_map, int n_faces, int threads);
-  // Faces added since the last build (stale copies pile up; rebuild when there are many).
+  // Copies added since the last build (stale copies pile up; rebuild when there are many),
+  // counted in cells of the lattice's size whatever the cells' (so the cells' size changes no
+  // decision of the caller's).
   long added_since_build() const;
   long faces_at_build() const { return faces_at_build_; }
-  // The cell boundary nearest to coordinate x along axis (callers that add side by side split
-  // the surface there, so that no cell is written by two of them).
+  // The lattice position nearest to coordinate x along axis: a cell boundary when the grid was
+  // built with coarsen 1 (callers that add side by side split the surface there, so that no cell
+  // is written by two of them).
   double cell_boundary(int axis, double x) const;
   // Calls fn(const BoxedFace&) for each indexed face whose current box overlaps [lo, hi] (both
   // in quanta: a face up to a quantum away may be reported too), once, until fn returns true.
@@ -175,7 +185,6 @@ class FaceGrid {
 
  private:
   long cell_index(int x, int y, int z) const { return x * stride_[0] + y * stride_[1] + z * stride_[2]; }
-  BoxedFace boxed(int face, const Vec3& a, const Vec3& b, const Vec3& c) const;
   void add(BoxedFace b, const std::array<int, 3>& corner, int pool);
   // A face's version is read by queries on one side of a split pass while the other side may
   // bump it (for a stale copy that reaches across): relaxed atomic access on both sides. A
@@ -200,6 +209,13 @@ class FaceGrid {
   NodePool::Node& node(int ref) { return pools_[ref >> kPoolShift].at(ref & ((1 << kPoolShift) - 1)); }
   Vec3 origin_;
   double cell_ = 1, inv_cell_ = 1;
+  double lattice_ = 1, inv_lattice_ = 1;  // the mean extent's cell (build)
+  // the quantization that cells of the lattice's size would have had (lattice_copies)
+  int lattice_dim_[3] = {1, 1, 1};
+  int lattice_shift_ = 0;
+  double lattice_inv_quantum_ = 1;
+  // The cells of the lattice's size that a box [lo, hi] overlaps.
+  long lattice_copies(const Vec3& lo, const Vec3& hi) const;
   int dim_[3] = {1, 1, 1};
   // cell (x, y, z) is at x stride_[0] + y stride_[1] + z stride_[2]: the axis with the most
   // cells outermost (build)

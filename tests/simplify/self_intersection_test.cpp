@@ -91,7 +91,8 @@ struct GridCase {
   FaceGrid grid;
   // turns: the coordinates turned (x, y, z) -> (y, z, x) so many times, which moves the part's
   // longest axis, and so the grid's order of cells in memory (FaceGrid::build)
-  explicit GridCase(int turns = 0) {
+  // coarsen: cells that many times the mean face extent (FaceGrid::build)
+  explicit GridCase(int turns = 0, int coarsen = 1) {
     TriangleSoup soup = read_soup(std::string(FEAPREP_SOURCE_DIR) + "/tests/data/parts/fandisk.obj");
     for (auto& p : soup.points)
       for (int t = 0; t < turns; ++t) p = {p[1], p[2], p[0]};
@@ -103,7 +104,7 @@ struct GridCase {
       box.push_back(box_of(a, b, c));
     }
     gone.assign(box.size(), false);
-    grid.build(m, 2 * static_cast<long>(m.n_faces()) + 4096, 1);
+    grid.build(m, 2 * static_cast<long>(m.n_faces()) + 4096, 1, nullptr, coarsen);
   }
   // Queries [lo, hi]: every face whose box overlaps it is reported, no face twice (counted in
   // *twice), none that is gone or lies elsewhere.
@@ -161,6 +162,29 @@ TEST(FaceGrid, ReportsEveryOverlappingFace) {
   EXPECT_EQ(twice, 0);
 }
 
+// Cells two and three times as large: every overlapping face still reported, once; the cuts
+// of cell_boundary on the same lattice as with cells of the mean extent (so that the cells'
+// size decides no cut, and no result of a pass: pass.h, query_grid).
+TEST(FaceGrid, CoarserCellsReportEveryOverlappingFaceAndKeepTheLattice) {
+  GridCase fine;
+  for (int coarsen : {2, 3}) {
+    GridCase g(0, coarsen);
+    EXPECT_NEAR(g.grid.cell(), coarsen * fine.grid.cell(), 1e-12 * fine.grid.cell());
+    EXPECT_EQ(g.grid.lattice(), fine.grid.cell());
+    long twice = 0;
+    const long reported = g.random_queries(7, 1.0, 200, &twice);
+    EXPECT_GT(reported, 10000) << "coarsen " << coarsen;
+    EXPECT_EQ(twice, 0) << "coarsen " << coarsen;
+    std::mt19937 rng(13);
+    std::uniform_real_distribution<double> x(-5, 5);
+    for (int i = 0; i < 200; ++i)
+      for (int k = 0; k < 3; ++k) {
+        const double at = x(rng);
+        EXPECT_EQ(g.grid.cell_boundary(k, at), fine.grid.cell_boundary(k, at)) << "coarsen " << coarsen;
+      }
+  }
+}
+
 // The grid stores its cells with the axis of the most cells outermost: the same queries with
 // the part's longest axis along x, y and z, so each order of the cells in memory is checked.
 TEST(FaceGrid, ReportsEveryOverlappingFaceInEveryCellOrder) {
@@ -176,33 +200,36 @@ TEST(FaceGrid, ReportsEveryOverlappingFaceInEveryCellOrder) {
 // Faces and queries whose corners lie exactly on cell boundaries, where the choice of the one
 // cell that reports a face is decided by rounding.
 TEST(FaceGrid, BoxesOnCellBoundaries) {
-  GridCase g;
-  const Mesh& m = g.s.mesh;
-  long twice = 0;
-  std::mt19937 rng(11);
-  std::uniform_int_distribution<int> face(0, static_cast<int>(m.n_faces()) - 1);
-  for (int i = 0; i < 400; ++i) {
-    const int f = face(rng);
-    const Vec3 p = m.point(Mesh::VertexHandle(face(rng) % static_cast<int>(m.n_vertices())));
-    Vec3 a, b, c;
-    for (int k = 0; k < 3; ++k) {
-      a[k] = g.grid.cell_boundary(k, p[k]);
-      b[k] = g.grid.cell_boundary(k, p[k] + 0.3);
-      c[k] = k == 0 ? a[k] : b[k];
+  // (with coarsen 2, every other lattice position is a cell boundary, the others mid-cell)
+  for (int coarsen : {1, 2}) {
+    GridCase g(0, coarsen);
+    const Mesh& m = g.s.mesh;
+    long twice = 0;
+    std::mt19937 rng(11);
+    std::uniform_int_distribution<int> face(0, static_cast<int>(m.n_faces()) - 1);
+    for (int i = 0; i < 400; ++i) {
+      const int f = face(rng);
+      const Vec3 p = m.point(Mesh::VertexHandle(face(rng) % static_cast<int>(m.n_vertices())));
+      Vec3 a, b, c;
+      for (int k = 0; k < 3; ++k) {
+        a[k] = g.grid.cell_boundary(k, p[k]);
+        b[k] = g.grid.cell_boundary(k, p[k] + 0.3);
+        c[k] = k == 0 ? a[k] : b[k];
+      }
+      g.grid.add(Mesh::FaceHandle(f), {-1, -1, -1}, a, b, c, 0);
+      g.box[f] = box_of(a, b, c);
     }
-    g.grid.add(Mesh::FaceHandle(f), {-1, -1, -1}, a, b, c, 0);
-    g.box[f] = box_of(a, b, c);
-  }
-  for (int q = 0; q < 300; ++q) {
-    const Vec3 p = m.point(Mesh::VertexHandle(face(rng) % static_cast<int>(m.n_vertices())));
-    Vec3 lo, hi;
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = g.grid.cell_boundary(k, p[k]);
-      hi[k] = g.grid.cell_boundary(k, p[k] + 0.2 * (q % 4));
+    for (int q = 0; q < 300; ++q) {
+      const Vec3 p = m.point(Mesh::VertexHandle(face(rng) % static_cast<int>(m.n_vertices())));
+      Vec3 lo, hi;
+      for (int k = 0; k < 3; ++k) {
+        lo[k] = g.grid.cell_boundary(k, p[k]);
+        hi[k] = g.grid.cell_boundary(k, p[k] + 0.2 * (q % 4));
+      }
+      g.check(lo, hi, &twice);
     }
-    g.check(lo, hi, &twice);
+    EXPECT_EQ(twice, 0) << "coarsen " << coarsen;
   }
-  EXPECT_EQ(twice, 0);
 }
 
 // Moved faces are found where they now are and not where they were; retired ones not at all.
