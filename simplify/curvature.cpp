@@ -58,6 +58,8 @@ void survey_vertices(const Surface& s, const std::vector<int>& vertices, const s
   for (int i : vertices)
     if ((*dirty)[i] && !stuck[i]) todo.push_back(i);
   const int count = static_cast<int>(todo.size());
+  // (a surface of one region has no region boundary to look for: most parts)
+  const bool regions = s.region_names.size() > 1;
   parallel_for(count, threads, 1024, [&](long t) {
     const int i = todo[t];
     prefetch_ring(m, todo, t, count);
@@ -92,7 +94,7 @@ void survey_vertices(const Surface& s, const std::vector<int>& vertices, const s
     for (int k = open ? 1 : 0; k < (open ? n - 1 : n); ++k) {
       const int km = k == 0 ? n - 1 : k - 1;
       curv += std::max(0.0, 1.0 - (nrm[km] | nrm[k]));  // >= 0 despite rounding
-      if (m.property(s.region, m.face_handle(h[km])) != m.property(s.region, m.face_handle(h[k]))) {
+      if (regions && m.property(s.region, m.face_handle(h[km])) != m.property(s.region, m.face_handle(h[k]))) {
         ++transitions;
         region_edges |= 1u << k;
       }

@@ -33,6 +33,7 @@ add_executable(unit_tests
   simplify/compact_state_test.cpp
   simplify/batch_test.cpp
   simplify/error_zones_test.cpp
+  simplify/link_condition_test.cpp
   common/counting_sort_test.cpp
   common/parallel_for_test.cpp)
 target_include_directories(unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
