@@ -49,8 +49,12 @@ void greedy(const Mesh& m, const std::vector<int>& order, size_t begin, size_t e
     mk[i] = kTaken;
     touched->push_back(i);
     bool crosses = false;
-    for (auto u : m.vv_range(Mesh::VertexHandle(i))) {
-      const int k = u.idx();
+    // its ring, walked by its outgoing half-edges (not OpenMesh's circulator: fewer steps)
+    const Mesh::HalfedgeHandle h0 = m.halfedge_handle(Mesh::VertexHandle(i));
+    Mesh::HalfedgeHandle h = h0;
+    do {
+      const int k = m.to_vertex_handle(h).idx();
+      h = m.opposite_halfedge_handle(m.prev_halfedge_handle(h));
       if (k < lo || k >= hi) {
         crosses = true;
         continue;
@@ -59,7 +63,7 @@ void greedy(const Mesh& m, const std::vector<int>& order, size_t begin, size_t e
         mk[k] = kBlocked;
         touched->push_back(k);
       }
-    }
+    } while (h != h0);
     if (crosses) border->push_back(i);
   }
 }
