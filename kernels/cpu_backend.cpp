@@ -49,29 +49,34 @@ CandidateResult evaluate_candidate(int n, bool open_ring, std::uint32_t allowed,
   int slots[FEAPREP_EDGES_TRIED];
   int count = fp_pick_edges(n, master, allowed, slots);
 
-  // 2. volume variation and flip test per edge, ranked by |dV|
+  // 2. volume variation per edge, ranked by |dV| (a stable sort: ties keep the master order)
   real dvol[FEAPREP_EDGES_TRIED];
-  int flip_ok[FEAPREP_EDGES_TRIED];
+  int any[FEAPREP_EDGES_TRIED];
   for (int e = 0; e < count; ++e) {
     dvol[e] = fp_edge_volume_nrm(n, open, v, ring, nrm, slots[e]);
-    flip_ok[e] = fp_edge_flip_ok_nrm(n, open, ring, nrm, slots[e], options.cos_max_flip, options.min_area_ratio);
+    any[e] = 1;
   }
   int order[FEAPREP_EDGES_TRIED];
-  int ranked = fp_rank_edges(count, dvol, flip_ok, order);
+  fp_rank_edges(count, dvol, any, order);
 
-  // 3. zone tests (paper 5.5) on each ranked edge; the first that keeps every zone wins
+  // 3. in that order, the flip test and the zone tests (paper 5.5); the first edge that passes
+  // both wins. The edges that pass the flip test come in the same order as when only they are
+  // ranked (the OpenCL kernels), and those after the winner are listed untested.
   CandidateResult r;
-  r.n_edges = ranked;
-  for (int m = 0; m < ranked; ++m) {
-    r.slot[m] = slots[order[m]];
-    r.dvol[m] = dvol[order[m]];
+  for (int m = 0; m < count; ++m) {
+    const int j = slots[order[m]];
+    if (r.chosen < 0 && !fp_edge_flip_ok_nrm(n, open, ring, nrm, j, options.cos_max_flip, options.min_area_ratio))
+      continue;
+    const int e = r.n_edges++;
+    r.slot[e] = j;
+    r.dvol[e] = dvol[order[m]];
     if (r.chosen >= 0) {
-      r.zones_ok[m] = kZonesUntested;  // the CPU tests it only if it needs this fallback
+      r.zones_ok[e] = kFlipUntested;  // the CPU tests it only if it needs this fallback
       continue;
     }
-    const bool ok = all_zones_hit(n, open, ring, r.slot[m], n_zones, zone_id, zone_hint, zones, zone_face);
-    r.zones_ok[m] = ok ? 1 : 0;
-    if (ok) r.chosen = m;
+    const bool ok = all_zones_hit(n, open, ring, j, n_zones, zone_id, zone_hint, zones, zone_face);
+    r.zones_ok[e] = ok ? 1 : 0;
+    if (ok) r.chosen = e;
   }
   if (r.chosen < 0 && zone_face)
     for (int z = 0; z < n_zones; ++z) zone_face[z] = -1;
@@ -98,7 +103,8 @@ CandidateResult confirm_in_double(int n, bool open_ring, std::uint32_t allowed, 
     const int e = r.n_edges++;
     r.slot[e] = j;
     r.dvol[e] = fp_edge_volume_nrm(n, open, v, ring, nrm, j);
-    r.zones_ok[e] = device.zones_ok[m];
+    // (it has passed the flip test now, in double)
+    r.zones_ok[e] = device.zones_ok[m] == kFlipUntested ? kZonesUntested : device.zones_ok[m];
     if (m == device.chosen) {
       r.chosen = e;
       chosen_holds = true;

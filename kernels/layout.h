@@ -64,14 +64,20 @@ struct CandidateRow {
 };
 
 constexpr std::uint8_t kZonesUntested = 2;
+constexpr std::uint8_t kFlipUntested = 3;
 
 // What the kernels conclude for one candidate (paper 5.5, concludeKernel).
+// The edges after the chosen one are the apply step's fallback, rarely read: the OpenCL kernels
+// list those that pass the flip test (kZonesUntested), the CPU backend every one of them,
+// untested (kFlipUntested: 3 in 4 of fandisk's flip tests were of such edges). Either way the
+// apply step tries the same edges in the same order (pass.cpp).
 struct CandidateResult {
-  int n_edges = 0;                        // edges that passed the flip test, ranked
+  int n_edges = 0;                        // edges listed: up to the chosen one, those that passed the flip test
   int slot[FEAPREP_EDGES_TRIED] = {};     // their ring slots, smallest |dV| first
   double dvol[FEAPREP_EDGES_TRIED] = {};  // their signed volume variations
-  // 1 when every zone hits a new face, 0 when one is lost, kZonesUntested for the edges ranked
-  // after the chosen one (the kernels stop at the first edge that keeps every zone)
+  // 1 when every zone hits a new face, 0 when one is lost; for the edges after the chosen one
+  // (the kernels stop at the first edge that keeps every zone), kZonesUntested when it passed
+  // the flip test, kFlipUntested when that is not known
   std::uint8_t zones_ok[FEAPREP_EDGES_TRIED] = {};
   int chosen = -1;  // index into slot[] of the first edge with zones_ok, or -1: not removable
   int dest() const { return chosen < 0 ? -1 : slot[chosen]; }

@@ -138,9 +138,15 @@ void apply_candidates(PassState* st, const SimplifyOptions& options, const PassC
     const bool is_flat = flat[ci] != 0;
     int first_refusal = 0;  // 1 volume, 2 topology, 3 intersection
     bool done = false;
+    const double* vp = &L.position[3 * static_cast<size_t>(c.at)];
     for (int e = 0; e < r.n_edges && !done; ++e) {
       if (r.zones_ok[e] == 0) continue;
       const int j = r.slot[e];
+      // an edge listed after the kernel's choice without its flip test (CandidateResult): an
+      // edge that fails it is not one of the candidate's, as if it were not listed
+      double dv_unused;
+      if (r.zones_ok[e] == kernels::kFlipUntested && !kernels::edge_flip_ok(c.n, c.open, vp, rp, j, st->eval, &dv_unused))
+        continue;
       int refusal = 0;
       if (!scope->admits(r.dvol[e])) {
         refusal = 1;
@@ -181,7 +187,6 @@ void apply_candidates(PassState* st, const SimplifyOptions& options, const PassC
       struct Extra { double dv; int j; };
       Extra extra[FEAPREP_MAX_VALENCE];
       int n_extra = 0;
-      const double* vp = &L.position[3 * static_cast<size_t>(c.at)];
       for (int j = 0; j < c.n; ++j) {
         if (!((c.allowed >> j) & 1u)) continue;
         bool tried = false;

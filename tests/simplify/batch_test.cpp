@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <numeric>
 
+#include "kernels/collapse_math.h"
 #include "simplify/mesh_io.h"
 #include "simplify/pass.h"
 #include "simplify/validate.h"
@@ -146,6 +147,67 @@ TEST(Batch, GatherLaysOutEveryCandidateOnceRowByRowWithItsRingAndZones) {
     }
     EXPECT_GT(chosen_count, 0);
   }
+}
+
+// The CPU backend lists the edges after its choice without their flip test
+// (kernels::kFlipUntested); the OpenCL kernels list only those that pass it, as the flip test
+// ranked every edge before (candidates.cl, rank_candidate). Each candidate of a gathered pass,
+// under a flip tolerance tight enough that many edges fail it: the same edges up to the choice,
+// and after it the untested ones that pass the flip test are the OpenCL form's, in its order.
+TEST(Batch, TheEdgesListedUntestedAreThoseThatPassTheFlipTestInOrder) {
+  GatherCase gc;
+  make_case(3, &gc);
+  kernels::HostArray<Mesh::HalfedgeHandle> scratch;
+  PassCandidates pc;
+  gather_candidates(gc.s, gc.zones, gc.chosen, gc.allowed, 1, &scratch, &pc);
+  const kernels::PassLayout& L = pc.layout;
+  kernels::ZoneTable table{gc.zones.sphere.data(), static_cast<long>(gc.zones.face.size())};
+  kernels::EvalOptions options;
+  options.cos_max_flip = std::cos(4 * M_PI / 180);  // many bumps turn a face by more
+  long untested = 0, dropped = 0;
+  for (long g = 0; g < L.candidates(); ++g) {
+    const int n = L.valence[g], open = L.open[g], z0 = L.zone_begin[g], nz = L.zone_count(g);
+    const double* vp = &L.position[3 * g];
+    const double* rp = &L.ring[L.ring_begin[g]];
+    std::vector<int> zone_face(nz);
+    const kernels::CandidateResult lazy = kernels::evaluate_candidate(
+        n, open != 0, L.allowed[g], vp, rp, nz, &L.zone_id[z0], &L.zone_hint[z0], table, options, zone_face.data());
+    // the OpenCL form: the edges that pass the flip test, ranked by |dV|
+    real3 v = v_make(vp[0], vp[1], vp[2]), ring[FEAPREP_MAX_VALENCE], nrm[FEAPREP_MAX_VALENCE];
+    for (int k = 0; k < n; ++k) ring[k] = v_make(rp[3 * k], rp[3 * k + 1], rp[3 * k + 2]);
+    fp_ring_normals(n, open, v, ring, nrm);
+    real master[FEAPREP_MAX_VALENCE];
+    fp_master_values_nrm(n, open, nrm, master);
+    int slots[FEAPREP_EDGES_TRIED], flip[FEAPREP_EDGES_TRIED], order[FEAPREP_EDGES_TRIED];
+    real dvol[FEAPREP_EDGES_TRIED];
+    const int count = fp_pick_edges(n, master, L.allowed[g], slots);
+    for (int e = 0; e < count; ++e) {
+      dvol[e] = fp_edge_volume_nrm(n, open, v, ring, nrm, slots[e]);
+      flip[e] = fp_edge_flip_ok_nrm(n, open, ring, nrm, slots[e], options.cos_max_flip, options.min_area_ratio);
+    }
+    const int ranked = fp_rank_edges(count, dvol, flip, order);
+    // the lazy list with its untested edges flip-tested, as the apply step does (pass.cpp)
+    std::vector<int> got;
+    for (int e = 0; e < lazy.n_edges; ++e) {
+      if (lazy.zones_ok[e] == kernels::kFlipUntested) {
+        ASSERT_GT(e, lazy.chosen) << "candidate " << g;
+        ASSERT_GE(lazy.chosen, 0) << "candidate " << g;
+        ++untested;
+        double dv = 0;
+        if (!kernels::edge_flip_ok(n, open != 0, vp, rp, lazy.slot[e], options, &dv)) {
+          ++dropped;
+          continue;
+        }
+        EXPECT_EQ(dv, lazy.dvol[e]);
+      }
+      got.push_back(lazy.slot[e]);
+    }
+    std::vector<int> want;
+    for (int m = 0; m < ranked; ++m) want.push_back(slots[order[m]]);
+    EXPECT_EQ(got, want) << "candidate " << g;
+  }
+  EXPECT_GT(untested, 100);
+  EXPECT_GT(dropped, 10);  // the tolerance made some untested edges fail
 }
 
 // A recording stream: asks for stretches of `length` and, at each handover, checks that the
