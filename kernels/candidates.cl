@@ -23,6 +23,7 @@
  */
 
 #define ZONES_UNTESTED 2 /* kernels::kZonesUntested */
+#define FLIP_UNTESTED 3  /* kernels::kFlipUntested */
 
 /* What the host's buffers hold: doubles, or floats for the float build (a device without
  * cl_khr_fp64 has no double at all, so the host converts). */
@@ -109,19 +110,50 @@ __kernel void whole(int n_cand, int whole_zones, __global const int* cand_n, __g
   int n = cand_n[i], open = cand_open[i];
   real3 ring[FEAPREP_MAX_VALENCE];
   load_ring(n, ring_all + cand_ring[i], ring);
-  int ranked = rank_candidate(i, n, open, ring, cand_allowed, pos, cos_max, min_area_ratio, n_edges, slot, dvol,
-                              zones_ok, chosen);
-  fp_tri tri[FEAPREP_MAX_VALENCE];
-  for (int m = 0; m < ranked; ++m) {
-    int j = slot[FEAPREP_EDGES_TRIED * i + m];
-    fp_new_tris(n, open, ring, j, tri);
-    if (test_zones(n, open, tri, j, z0, z1, zone_id, zone_hint, sphere, zone_face)) {
-      zones_ok[FEAPREP_EDGES_TRIED * i + m] = 1;
-      chosen[i] = m;
-      for (int e = m + 1; e < ranked; ++e) zones_ok[FEAPREP_EDGES_TRIED * i + e] = ZONES_UNTESTED;
-      return;
-    }
+  /* as the CPU backend's evaluate_candidate: every edge tried ranked by |dV|, then the flip
+   * test and the zone tests in that order up to the first edge that passes both; the edges
+   * after it listed without their flip test (FLIP_UNTESTED; the split path below lists only
+   * those that pass it, ZONES_UNTESTED: the apply step tries the same edges either way) */
+  real3 v = v_make(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
+  real3 nrm[FEAPREP_MAX_VALENCE];
+  fp_ring_normals(n, open, v, ring, nrm);
+  real master[FEAPREP_MAX_VALENCE];
+  fp_master_values_nrm(n, open, nrm, master);
+  int slots[FEAPREP_EDGES_TRIED];
+  int count = fp_pick_edges(n, master, cand_allowed[i], slots);
+  real dv[FEAPREP_EDGES_TRIED];
+  int any[FEAPREP_EDGES_TRIED];
+  for (int e = 0; e < count; ++e) {
+    dv[e] = fp_edge_volume_nrm(n, open, v, ring, nrm, slots[e]);
+    any[e] = 1;
   }
+  int order[FEAPREP_EDGES_TRIED];
+  fp_rank_edges(count, dv, any, order);
+  int listed = 0, won = -1;
+  fp_tri tri[FEAPREP_MAX_VALENCE];
+  for (int m = 0; m < count; ++m) {
+    int j = slots[order[m]];
+    if (won < 0 && !fp_edge_flip_ok_nrm(n, open, ring, nrm, j, cos_max, min_area_ratio)) continue;
+    int at = FEAPREP_EDGES_TRIED * i + listed;
+    slot[at] = j;
+    dvol[at] = dv[order[m]];
+    if (won >= 0) {
+      zones_ok[at] = FLIP_UNTESTED;
+    } else {
+      fp_new_tris(n, open, ring, j, tri);
+      int ok = test_zones(n, open, tri, j, z0, z1, zone_id, zone_hint, sphere, zone_face);
+      zones_ok[at] = ok ? 1 : 0;
+      if (ok) won = listed;
+    }
+    ++listed;
+  }
+  for (int m = listed; m < FEAPREP_EDGES_TRIED; ++m) {
+    slot[FEAPREP_EDGES_TRIED * i + m] = 0;
+    dvol[FEAPREP_EDGES_TRIED * i + m] = 0;
+    zones_ok[FEAPREP_EDGES_TRIED * i + m] = 0;
+  }
+  n_edges[i] = listed;
+  chosen[i] = won;
 }
 
 /* A split candidate (split[t]), step 1: its ranked edges; it starts undecided (fail = 0). */

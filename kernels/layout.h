@@ -67,10 +67,11 @@ constexpr std::uint8_t kZonesUntested = 2;
 constexpr std::uint8_t kFlipUntested = 3;
 
 // What the kernels conclude for one candidate (paper 5.5, concludeKernel).
-// The edges after the chosen one are the apply step's fallback, rarely read: the OpenCL kernels
-// list those that pass the flip test (kZonesUntested), the CPU backend every one of them,
-// untested (kFlipUntested: 3 in 4 of fandisk's flip tests were of such edges). Either way the
-// apply step tries the same edges in the same order (pass.cpp).
+// The edges after the chosen one are the apply step's fallback, rarely read: the CPU backend and
+// the OpenCL kernel `whole` list every one of them, untested (kFlipUntested: 3 in 4 of fandisk's
+// flip tests were of such edges); the OpenCL path for candidates split across work-items lists
+// those that pass the flip test (kZonesUntested). Either way the apply step tries the same edges
+// in the same order (pass.cpp).
 struct CandidateResult {
   int n_edges = 0;                        // edges listed: up to the chosen one, those that passed the flip test
   int slot[FEAPREP_EDGES_TRIED] = {};     // their ring slots, smallest |dV| first
