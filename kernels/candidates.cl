@@ -45,22 +45,23 @@ FP_FN int rank_candidate(int i, int n, int open, const real3* ring, __global con
                          __global uchar* zones_ok, __global int* chosen) {
   real3 v = v_make(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
   real3 nrm[FEAPREP_MAX_VALENCE];
-  fp_ring_normals(n, open, v, ring, nrm);
-  real master[FEAPREP_MAX_VALENCE];
-  fp_master_values_nrm(n, open, nrm, master);
-  int slots[FEAPREP_EDGES_TRIED];
-  int count = fp_pick_edges(n, master, cand_allowed[i], slots);
+  int slots[FEAPREP_EDGES_TRIED], order[FEAPREP_EDGES_TRIED];
   real dvol[FEAPREP_EDGES_TRIED];
-  int flip_ok[FEAPREP_EDGES_TRIED];
-  for (int e = 0; e < count; ++e) {
-    dvol[e] = fp_edge_volume_nrm(n, open, v, ring, nrm, slots[e]);
-    flip_ok[e] = fp_edge_flip_ok_nrm(n, open, ring, nrm, slots[e], cos_max, min_area_ratio);
+  int count = fp_edges_by_volume(n, open, v, ring, cand_allowed[i], nrm, slots, dvol, order);
+  /* the edges that pass the flip test, in that order */
+  int ranked = 0;
+  for (int m = 0; m < count; ++m) {
+    int e = order[m];
+    if (!fp_edge_flip_ok_nrm(n, open, ring, nrm, slots[e], cos_max, min_area_ratio)) continue;
+    slot_out[FEAPREP_EDGES_TRIED * i + ranked] = slots[e];
+    dvol_out[FEAPREP_EDGES_TRIED * i + ranked] = dvol[e];
+    ++ranked;
   }
-  int order[FEAPREP_EDGES_TRIED];
-  int ranked = fp_rank_edges(count, dvol, flip_ok, order);
   for (int m = 0; m < FEAPREP_EDGES_TRIED; ++m) {
-    slot_out[FEAPREP_EDGES_TRIED * i + m] = m < ranked ? slots[order[m]] : 0;
-    dvol_out[FEAPREP_EDGES_TRIED * i + m] = m < ranked ? dvol[order[m]] : 0;
+    if (m >= ranked) {
+      slot_out[FEAPREP_EDGES_TRIED * i + m] = 0;
+      dvol_out[FEAPREP_EDGES_TRIED * i + m] = 0;
+    }
     zones_ok[FEAPREP_EDGES_TRIED * i + m] = 0;
   }
   n_edges[i] = ranked;
@@ -116,19 +117,9 @@ __kernel void whole(int n_cand, int whole_zones, __global const int* cand_n, __g
    * those that pass it, ZONES_UNTESTED: the apply step tries the same edges either way) */
   real3 v = v_make(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
   real3 nrm[FEAPREP_MAX_VALENCE];
-  fp_ring_normals(n, open, v, ring, nrm);
-  real master[FEAPREP_MAX_VALENCE];
-  fp_master_values_nrm(n, open, nrm, master);
-  int slots[FEAPREP_EDGES_TRIED];
-  int count = fp_pick_edges(n, master, cand_allowed[i], slots);
+  int slots[FEAPREP_EDGES_TRIED], order[FEAPREP_EDGES_TRIED];
   real dv[FEAPREP_EDGES_TRIED];
-  int any[FEAPREP_EDGES_TRIED];
-  for (int e = 0; e < count; ++e) {
-    dv[e] = fp_edge_volume_nrm(n, open, v, ring, nrm, slots[e]);
-    any[e] = 1;
-  }
-  int order[FEAPREP_EDGES_TRIED];
-  fp_rank_edges(count, dv, any, order);
+  int count = fp_edges_by_volume(n, open, v, ring, cand_allowed[i], nrm, slots, dv, order);
   int listed = 0, won = -1;
   fp_tri tri[FEAPREP_MAX_VALENCE];
   for (int m = 0; m < count; ++m) {

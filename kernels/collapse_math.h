@@ -367,4 +367,24 @@ FP_FN int fp_rank_edges(int count, const real* dvol, const int* flip_ok, int* or
   return m;
 }
 
+/* The edges a candidate tries, by volume (paper 5.4, 4.3): the ring's face normals nrm, the
+ * up-to-FEAPREP_EDGES_TRIED sharpest allowed edges (slots), their volume variations (dvol) and
+ * the order of all of them by |dV|, smallest first, ties in master order (order[] indexes slots
+ * and dvol). Returns their count. The flip test is left to the caller, in that order (the edges
+ * that pass it come in the order fp_rank_edges gives them alone). */
+FP_FN int fp_edges_by_volume(int n, int open, real3 v, const real3* ring, unsigned int allowed, real3* nrm,
+                             int* slots, real* dvol, int* order) {
+  fp_ring_normals(n, open, v, ring, nrm);
+  real master[FEAPREP_MAX_VALENCE];
+  fp_master_values_nrm(n, open, nrm, master);
+  int count = fp_pick_edges(n, master, allowed, slots);
+  int any[FEAPREP_EDGES_TRIED];
+  for (int e = 0; e < count; ++e) {
+    dvol[e] = fp_edge_volume_nrm(n, open, v, ring, nrm, slots[e]);
+    any[e] = 1;
+  }
+  fp_rank_edges(count, dvol, any, order);
+  return count;
+}
+
 #endif /* FEAPREP_COLLAPSE_MATH_H */

@@ -37,27 +37,16 @@ CandidateResult evaluate_candidate(int n, bool open_ring, std::uint32_t allowed,
                                    const std::int8_t* zone_hint, const ZoneTable& zones,
                                    const EvalOptions& options, int* zone_face) {
   real3 ring[FEAPREP_MAX_VALENCE];
-  real master[FEAPREP_MAX_VALENCE];
   load_ring(n, ring_in, ring);
   const int open = open_ring ? 1 : 0;
   real3 v = v_make(vp[0], vp[1], vp[2]);
 
-  // 1. master values and the sharpest allowed edges (paper 5.4), from the ring's face normals
+  // 1, 2. master values and the sharpest allowed edges (paper 5.4), from the ring's face
+  // normals; their volume variations, ranked by |dV|
   real3 nrm[FEAPREP_MAX_VALENCE];
-  fp_ring_normals(n, open, v, ring, nrm);
-  fp_master_values_nrm(n, open, nrm, master);
-  int slots[FEAPREP_EDGES_TRIED];
-  int count = fp_pick_edges(n, master, allowed, slots);
-
-  // 2. volume variation per edge, ranked by |dV| (a stable sort: ties keep the master order)
+  int slots[FEAPREP_EDGES_TRIED], order[FEAPREP_EDGES_TRIED];
   real dvol[FEAPREP_EDGES_TRIED];
-  int any[FEAPREP_EDGES_TRIED];
-  for (int e = 0; e < count; ++e) {
-    dvol[e] = fp_edge_volume_nrm(n, open, v, ring, nrm, slots[e]);
-    any[e] = 1;
-  }
-  int order[FEAPREP_EDGES_TRIED];
-  fp_rank_edges(count, dvol, any, order);
+  const int count = fp_edges_by_volume(n, open, v, ring, allowed, nrm, slots, dvol, order);
 
   // 3. in that order, the flip test and the zone tests (paper 5.5); the first edge that passes
   // both wins. The edges that pass the flip test come in the same order as when only they are

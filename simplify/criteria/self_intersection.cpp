@@ -481,9 +481,7 @@ double FaceGrid::cell_boundary(int axis, double x) const {
 long FaceGrid::lattice_copies(const Vec3& lo, const Vec3& hi) const {
   // quantize's rounding, in the lattice's quanta
   auto cell_of = [&](double x, int k) {
-    const double t = (x - origin_[k]) * lattice_inv_quantum_;
-    const int qmax = (lattice_dim_[k] << lattice_shift_) - 1;
-    return (!(t > 0) ? 0 : (t >= qmax ? qmax : static_cast<int>(t))) >> lattice_shift_;
+    return quantum_of(x, origin_[k], lattice_inv_quantum_, (lattice_dim_[k] << lattice_shift_) - 1) >> lattice_shift_;
   };
   long n = 1;
   for (int k = 0; k < 3; ++k) n *= cell_of(hi[k], k) - cell_of(lo[k], k) + 1;

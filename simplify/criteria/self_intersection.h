@@ -216,6 +216,11 @@ class FaceGrid {
   double lattice_inv_quantum_ = 1;
   // The cells of the lattice's size that a box [lo, hi] overlaps.
   long lattice_copies(const Vec3& lo, const Vec3& hi) const;
+  // The quantum of coordinate x (quantize), of quanta 1 / inv_quantum from origin, 0 .. qmax.
+  static int quantum_of(double x, double origin, double inv_quantum, int qmax) {
+    const double t = (x - origin) * inv_quantum;
+    return !(t > 0) ? 0 : (t >= qmax ? qmax : static_cast<int>(t));
+  }
   int dim_[3] = {1, 1, 1};
   // cell (x, y, z) is at x stride_[0] + y stride_[1] + z stride_[2]: the axis with the most
   // cells outermost (build)
@@ -253,10 +258,7 @@ inline QBox FaceGrid::quantize(const Vec3& lo, const Vec3& hi) const {
   // q(x) <= q(y): boxes that overlap or touch still do in quanta. Clamped to the grid, and the
   // floor taken by truncation, decided before the conversion (a box far outside the grid must
   // not overflow an int; NaN goes to 0).
-  auto q_of = [&](double x, int k) {
-    const double t = (x - origin_[k]) * inv_quantum_;
-    return !(t > 0) ? 0 : (t >= qmax_[k] ? qmax_[k] : static_cast<int>(t));
-  };
+  auto q_of = [&](double x, int k) { return quantum_of(x, origin_[k], inv_quantum_, qmax_[k]); };
   QBox q;
   for (int k = 0; k < 3; ++k) {
     q.lo[k] = q_of(lo[k], k);
