@@ -610,8 +610,9 @@ bool fan_winds_once(const Mesh& m, const std::vector<TriRef>& fresh, Mesh::Halfe
 }  // namespace
 
 PatchCertificate certify_ring_patch(const Mesh& m, const std::vector<TriRef>& fresh, Mesh::VertexHandle removed,
-                                    int* ring, int* n_ring) {
+                                    int* ring, int* n_ring, std::uint32_t* clear_fans) {
   constexpr PatchCertificate kNone = PatchCertificate::none;
+  *clear_fans = 0;
   Mesh::HalfedgeHandle h[FEAPREP_MAX_VALENCE];
   const int n = ring_halfedges(m, removed, h, FEAPREP_MAX_VALENCE);
   if (n < 3 || m.is_boundary(h[n - 1])) return kNone;  // an open ring: its patch has a rim
@@ -633,6 +634,7 @@ PatchCertificate certify_ring_patch(const Mesh& m, const std::vector<TriRef>& fr
     turning += passes_x_axis(in, out);
   }
   convex = convex && turning == 1;
+  const bool ring_convex = convex;
   // (b) the new faces turn left; (c) counts, per ring vertex, its faces' passes. A new face
   // that does not turn left leaves every vertex to its own frame.
   int around[FEAPREP_MAX_VALENCE] = {};
@@ -655,6 +657,7 @@ PatchCertificate certify_ring_patch(const Mesh& m, const std::vector<TriRef>& fr
   // (b), (c) the other faces around each ring vertex u_k, walked from u_k -> v: its neighbours
   // w_0 = v, w_1 = u_k-1, ..., the last u_k+1, and the faces (u_k, w_i, w_i+1) between them
   // but the first and the last (those around v)
+  std::uint32_t fans = 0;
   for (int k = 0; k < n; ++k) {
     const Mesh::VertexHandle u(ring[k]);
     if (m.is_boundary(u)) return kNone;
@@ -673,12 +676,17 @@ PatchCertificate certify_ring_patch(const Mesh& m, const std::vector<TriRef>& fr
       if (last) break;
       d = e;
     }
-    if (fan_ok && around[k] == 1) continue;
+    if (fan_ok && around[k] == 1) {
+      fans |= std::uint32_t{1} << k;
+      continue;
+    }
     // not in the ring's frame: in the vertex's own, for the pairs that share its corner only
     if (!fan_winds_once(m, fresh, h[k], ring[kp], ring[kn])) return kNone;
     convex = false;
   }
   *n_ring = n;
+  // (a) and the new faces in the ring's frame: the fans that are in it too are clear
+  if (ring_convex && in_frame) *clear_fans = fans;
   return convex ? PatchCertificate::whole_patch : PatchCertificate::shared_corners;
 }
 
@@ -688,18 +696,22 @@ bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, const std::vector<
   Plane plane[FEAPREP_MAX_VALENCE];
   for (size_t t = 0; t < nt; ++t) plane[t] = plane_of(fresh[t].p);
   // The patch around the ring over a plane (most removals on a smooth surface): pairs that
-  // share a corner need no test, and when the whole patch is clear, no face that shares a corner
-  // with the ring. ring_bits: a filter on the ring's ids.
+  // share a corner need no test; when the new faces tile a convex polygon, neither do they among
+  // themselves, nor any face around a ring vertex whose fan is clear (certify_ring_patch).
+  // fan_bits: a filter on those vertices' ids.
   int ring[FEAPREP_MAX_VALENCE], n_ring = 0;
+  std::uint32_t fans = 0;
   const PatchCertificate cert =
-      nt == fresh.size() ? certify_ring_patch(m, fresh, removed, ring, &n_ring) : PatchCertificate::none;
+      nt == fresh.size() ? certify_ring_patch(m, fresh, removed, ring, &n_ring, &fans) : PatchCertificate::none;
   const bool corners_clear = cert != PatchCertificate::none, patch_clear = cert == PatchCertificate::whole_patch;
-  std::uint64_t ring_bits = 0;
-  for (int k = 0; k < n_ring; ++k) ring_bits |= std::uint64_t{1} << (ring[k] & 63);
-  auto on_ring = [&](int v) {
-    if (!((ring_bits >> (v & 63)) & 1)) return false;
+  const bool new_faces_clear = fans != 0;
+  std::uint64_t fan_bits = 0;
+  for (int k = 0; k < n_ring; ++k)
+    if ((fans >> k) & 1) fan_bits |= std::uint64_t{1} << (ring[k] & 63);
+  auto on_clear_fan = [&](int v) {
+    if (!((fan_bits >> (v & 63)) & 1)) return false;
     for (int k = 0; k < n_ring; ++k)
-      if (ring[k] == v) return true;
+      if (ring[k] == v) return ((fans >> k) & 1) != 0;
     return false;
   };
   auto share_corner = [](const TriRef& a, const TriRef& b) {
@@ -708,25 +720,26 @@ bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, const std::vector<
     return any;
   };
   // the new faces among themselves
-  if (!patch_clear)
+  if (!new_faces_clear)
     for (size_t i = 0; i < nt; ++i)
       for (size_t j = i + 1; j < nt; ++j)
         if (!(corners_clear && share_corner(fresh[i], fresh[j])) && conflict(fresh[i], plane[i], fresh[j], plane[j], eps))
           return true;
-  // boxes of the new faces (padded by eps) and of all of them
+  // boxes of the new faces (padded by eps), in the grid's quanta, and of all of them
   const Vec3 pad(eps, eps, eps);
-  std::array<Vec3, 2> box[FEAPREP_MAX_VALENCE];
+  QBoxTest qbox[FEAPREP_MAX_VALENCE];
   Vec3 lo(INFINITY, INFINITY, INFINITY), hi(-INFINITY, -INFINITY, -INFINITY);
   for (size_t t = 0; t < nt; ++t) {
-    box[t] = {fresh[t].p[0], fresh[t].p[0]};
+    Vec3 tlo = fresh[t].p[0], thi = fresh[t].p[0];
     for (int c = 1; c < 3; ++c) {
-      box[t][0].minimize(fresh[t].p[c]);
-      box[t][1].maximize(fresh[t].p[c]);
+      tlo.minimize(fresh[t].p[c]);
+      thi.maximize(fresh[t].p[c]);
     }
-    box[t][0] -= pad;
-    box[t][1] += pad;
-    lo.minimize(box[t][0]);
-    hi.maximize(box[t][1]);
+    tlo -= pad;
+    thi += pad;
+    qbox[t] = QBoxTest(grid.quantize(tlo, thi));
+    lo.minimize(tlo);
+    hi.maximize(thi);
   }
   const int rv = removed.idx();
   bool hit = false;
@@ -736,25 +749,24 @@ bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, const std::vector<
     // removed vertex are the ones the new faces replace: left before reading any position.
     const std::array<int, 3>& corner = grid.corners(bf.face);
     if (int(corner[0] == rv) | int(corner[1] == rv) | int(corner[2] == rv)) return false;
-    if (patch_clear && (on_ring(corner[0]) || on_ring(corner[1]) || on_ring(corner[2]))) return false;
+    if (fan_bits && (on_clear_fan(corner[0]) || on_clear_fan(corner[1]) || on_clear_fan(corner[2]))) return false;
+    // The new faces whose boxes the face's copy overlaps, in quanta (a quantum more than the
+    // exact boxes at most: a pair that is not near enough for a conflict takes a test more,
+    // with the same answer). The face's corners are read only for those. On a whole patch no
+    // face left here shares a corner with a new face (their corners are the ring's).
     TriRef other;
-    for (int k = 0; k < 3; ++k) {
-      other.v[k] = corner[k];
-      other.p[k] = m.point(Mesh::VertexHandle(corner[k]));
-    }
-    Vec3 flo = other.p[0], fhi = other.p[0];
-    for (int c = 1; c < 3; ++c) {
-      flo.minimize(other.p[c]);
-      fhi.maximize(other.p[c]);
-    }
-    bool planed = false;
+    bool loaded = false, planed = false;
     Plane other_plane;
     for (size_t t = 0; t < nt; ++t) {
-      const auto& b = box[t];
-      if (b[0][0] > fhi[0] || b[0][1] > fhi[1] || b[0][2] > fhi[2] || b[1][0] < flo[0] || b[1][1] < flo[1] ||
-          b[1][2] < flo[2])
-        continue;
-      if (corners_clear && share_corner(fresh[t], other)) continue;
+      if (!qbox[t].overlaps(bf)) continue;
+      if (!loaded) {
+        for (int k = 0; k < 3; ++k) {
+          other.v[k] = corner[k];
+          other.p[k] = m.point(Mesh::VertexHandle(corner[k]));
+        }
+        loaded = true;
+      }
+      if (corners_clear && !patch_clear && share_corner(fresh[t], other)) continue;
       if (!planed) {
         other_plane = plane_of(other.p);
         planed = true;

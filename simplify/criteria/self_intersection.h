@@ -77,6 +77,33 @@ struct BoxedFace {
 };
 static_assert(sizeof(BoxedFace) == 16, "for_each_near reads a copy as one 16-byte vector");
 
+// Does a stored copy's box overlap box q (both in quanta)? One test of all lanes at once
+// (SSE2): a query tests each face it meets against each new face's box this way before it reads
+// the face's corners (new_faces_intersect).
+struct QBoxTest {
+#ifdef __SSE2__
+  __m128i upper, lower;  // a copy's lanes (face, lo, hi) out of range when above upper or below lower
+  QBoxTest() = default;
+  explicit QBoxTest(const QBox& q)
+      : upper(_mm_setr_epi16(32767, 32767, static_cast<short>(q.hi[0]), static_cast<short>(q.hi[1]),
+                             static_cast<short>(q.hi[2]), 32767, 32767, 32767)),
+        lower(_mm_setr_epi16(-32768, -32768, -32768, -32768, -32768, static_cast<short>(q.lo[0]),
+                             static_cast<short>(q.lo[1]), static_cast<short>(q.lo[2]))) {}
+  bool overlaps(const BoxedFace& b) const {
+    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(&b));
+    return _mm_movemask_epi8(_mm_or_si128(_mm_cmpgt_epi16(v, upper), _mm_cmpgt_epi16(lower, v))) == 0;
+  }
+#else
+  QBox q;
+  QBoxTest() = default;
+  explicit QBoxTest(const QBox& box) : q(box) {}
+  bool overlaps(const BoxedFace& b) const {
+    return (b.lo[0] <= q.hi[0]) & (b.lo[1] <= q.hi[1]) & (b.lo[2] <= q.hi[2]) & (b.hi[0] >= q.lo[0]) &
+           (b.hi[1] >= q.lo[1]) & (b.hi[2] >= q.lo[2]);
+  }
+#endif
+};
+
 // Overflow nodes of the grid, in blocks that never move: one caller may append while others
 // read nodes appended before (the block table is reserved once and never reallocated). Each
 // pool on cache lines of its own: the slabs of a split pass push to theirs side by side
@@ -386,10 +413,16 @@ inline bool ring_turn_ok(const P2& in, const P2& out) {
 // faces tile the convex polygon, so two of them meet only in a shared corner or edge; and by (c)
 // the other faces around u lie in the cone at u outside the polygon's corner, which meets the
 // polygon only along the two ring edges at u, where a new face holds the same ring corner or
-// edge. ring: the ring's vertex ids (its order), n_ring: their count; written unless none.
+// edge. That argument holds vertex by vertex: with (a), the faces around any ring vertex that
+// is in the ring's frame are clear of every new face, and the new faces of each other, whatever
+// the other ring vertices (a crease through the ring often leaves one or two to their own
+// frames: fandisk's shared_corners were a third of its certificates, a third of those with (a)).
+// ring: the ring's vertex ids (its order), n_ring: their count; written unless none.
+// clear_fans: bit k set when the faces around ring[k] are clear in that way (all of them for
+// whole_patch; none without (a)).
 enum class PatchCertificate { none, shared_corners, whole_patch };
 PatchCertificate certify_ring_patch(const Mesh& m, const std::vector<TriRef>& fresh, Mesh::VertexHandle removed,
-                                    int* ring, int* n_ring);
+                                    int* ring, int* n_ring, std::uint32_t* clear_fans);
 
 // Do the new triangles (vertex ids into m) cut each other, or any live face of m other than
 // the faces around `removed` (the faces they replace)? The pairs that certify_ring_patch

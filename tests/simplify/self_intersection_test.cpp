@@ -424,6 +424,8 @@ TEST(RingPatch, RingTurnsKeepThePolygonConvex) {
 // pair test does find conflicts there, and that the certificate clears none of them.
 struct PatchCounts {
   long certified[3] = {0, 0, 0};  // by PatchCertificate
+  long exposed = 0;  // conflicts of pairs that share no corner, in shared_corners collapses
+  long partial = 0;               // shared_corners with some fans clear
   long cleared = 0;               // pairs cleared (and checked)
   long conflicts = 0;             // pairs that conflict (none of them cleared)
 };
@@ -461,18 +463,32 @@ PatchCounts check_patches(const Mesh& m, double eps) {
         fresh.push_back(T(d.idx(), a.idx(), b.idx(), m.point(d), m.point(a), m.point(b)));
       }
       int ring[FEAPREP_MAX_VALENCE], n_ring = 0;
-      const PatchCertificate cert = certify_ring_patch(m, fresh, v, ring, &n_ring);
+      std::uint32_t fans = 0;
+      const PatchCertificate cert = certify_ring_patch(m, fresh, v, ring, &n_ring, &fans);
       ++c.certified[static_cast<int>(cert)];
+      if (cert == PatchCertificate::whole_patch) EXPECT_EQ(fans, n_ring >= 32 ? ~0u : (1u << n_ring) - 1u);
+      if (fans != 0 && cert == PatchCertificate::shared_corners) ++c.partial;
+      // a kept face with a corner at a ring vertex whose fan is clear
+      auto on_clear_fan = [&](const TriRef& t) {
+        for (int x = 0; x < 3; ++x)
+          for (int k = 0; k < n_ring; ++k)
+            if (t.v[x] == ring[k] && ((fans >> k) & 1)) return true;
+        return false;
+      };
       auto shares = [](const TriRef& a, const TriRef& b) {
         for (int x = 0; x < 3; ++x)
           for (int y = 0; y < 3; ++y)
             if (a.v[x] == b.v[y]) return true;
         return false;
       };
-      auto check = [&](const TriRef& a, const TriRef& b) {
-        const bool cleared = cert == PatchCertificate::whole_patch || (cert == PatchCertificate::shared_corners && shares(a, b));
+      // b is a new face too, or a kept one
+      auto check = [&](const TriRef& a, const TriRef& b, bool b_new) {
+        const bool cleared = cert == PatchCertificate::whole_patch ||
+                             (cert == PatchCertificate::shared_corners && shares(a, b)) ||
+                             (fans != 0 && (b_new || on_clear_fan(b)));
         const bool conflict = triangles_conflict(a, b, eps);
         c.conflicts += conflict;
+        if (conflict && cert == PatchCertificate::shared_corners && !shares(a, b)) ++c.exposed;
         if (!cleared) return;
         ++c.cleared;
         EXPECT_FALSE(conflict) << "vertex " << v.idx() << " into " << d.idx() << ": faces (" << a.v[0] << " " << a.v[1]
@@ -480,8 +496,8 @@ PatchCounts check_patches(const Mesh& m, double eps) {
                                << ") cleared, certificate " << static_cast<int>(cert);
       };
       for (size_t a = 0; a < fresh.size(); ++a) {
-        for (size_t b = a + 1; b < fresh.size(); ++b) check(fresh[a], fresh[b]);
-        for (const TriRef& k : kept) check(fresh[a], k);
+        for (size_t b = a + 1; b < fresh.size(); ++b) check(fresh[a], fresh[b], true);
+        for (const TriRef& k : kept) check(fresh[a], k, false);
       }
     }
   }
@@ -494,6 +510,7 @@ TEST(RingPatch, ClearedPairsNeverConflictOnFandisk) {
   EXPECT_GT(c.certified[static_cast<int>(PatchCertificate::whole_patch)], 1000);
   EXPECT_GT(c.certified[static_cast<int>(PatchCertificate::shared_corners)], 1000);
   EXPECT_GT(c.certified[static_cast<int>(PatchCertificate::none)], 100);
+  EXPECT_GT(c.partial, 1000);
   EXPECT_GT(c.cleared, 100000);
 }
 
@@ -514,8 +531,47 @@ TEST(RingPatch, ClearsNoConflictOnAShakenFandisk) {
   EXPECT_GT(c.conflicts, 1000);  // the shaking made collapses that fold
   EXPECT_GT(c.certified[static_cast<int>(PatchCertificate::whole_patch)], 100);
   EXPECT_GT(c.certified[static_cast<int>(PatchCertificate::shared_corners)], 100);
+  EXPECT_GT(c.partial, 100);
   EXPECT_GT(c.cleared, 10000);
 }
 
 }  // namespace
+
+// The same on fandisk folded by a smooth field (six plane waves of 5 mean edge lengths and an
+// edge's amplitude): folds a few rings across, where a ring's patch may meet faces two rings
+// away, rather than the shaking's at every vertex.
+TEST(RingPatch, ClearsNoConflictOnAFoldedFandisk) {
+  GridCase g;
+  Mesh& m = g.s.mesh;
+  double edge = 0;
+  long count = 0;
+  for (auto e : m.edges()) edge += m.calc_edge_length(e), ++count;
+  edge /= std::max(1L, count);
+  const double lambda = 5 * edge, amp = edge;
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  struct Wave { Vec3 k, dir; double phase; };
+  std::vector<Wave> waves;
+  for (int w = 0; w < 6; ++w) {
+    Vec3 k(unit(rng), unit(rng), unit(rng)), d(unit(rng), unit(rng), unit(rng));
+    k *= 2 * M_PI / (lambda * k.norm());
+    d /= d.norm();
+    waves.push_back({k, d, M_PI * unit(rng)});
+  }
+  std::vector<Vec3> moved(m.n_vertices());
+  for (auto v : m.vertices()) {
+    Vec3 p = m.point(v), dp(0, 0, 0);
+    for (const Wave& w : waves) dp += w.dir * (amp * std::sin((w.k | p) + w.phase));
+    moved[v.idx()] = p + dp;
+  }
+  for (auto v : m.vertices()) m.set_point(v, moved[v.idx()]);
+  const PatchCounts c = check_patches(m, 1e-9);
+  EXPECT_GT(c.conflicts, 10000);  // the folds made collapses that fold
+  EXPECT_GT(c.exposed, 0);        // some of them between faces that share no corner, where the
+                                  // certificate left the ring's corners to the pair tests
+  for (const long n : c.certified) EXPECT_GT(n, 1000);
+  EXPECT_GT(c.partial, 1000);
+  EXPECT_GT(c.cleared, 100000);
+}
+
 }  // namespace feaprep
