@@ -157,4 +157,16 @@ std::vector<long> tag_regions(Surface* s, const std::vector<RegionSelector>& sel
   return counts;
 }
 
+std::vector<long> count_region_faces(const Surface& s) {
+  const Mesh& m = s.mesh;
+  std::vector<long> count(s.region_names.size(), 0);
+  const long n = static_cast<long>(m.n_faces());
+  // (by index, the tags read from the property's array: through handles and the property's
+  // lookup a face took 6 ns, 0.08 ms on fandisk)
+  const std::vector<int>& tag = m.property(s.region).data_vector();
+  for (long f = 0; f < n; ++f)
+    if (!m.status(Mesh::FaceHandle(static_cast<int>(f))).deleted()) ++count[tag[f]];
+  return count;
+}
+
 }  // namespace feaprep

@@ -40,4 +40,7 @@ RegionSelector parse_region(const std::string& spec);
 std::vector<long> tag_regions(Surface* s, const std::vector<RegionSelector>& selectors,
                               double bbox_diagonal);
 
+// The live faces of s per region (index 0 = untagged).
+std::vector<long> count_region_faces(const Surface& s);
+
 }  // namespace feaprep
