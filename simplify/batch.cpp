@@ -37,10 +37,11 @@ void gather_candidates(const Surface& s, const ErrorZones& zones, const std::vec
   if (ring_scratch->size() < static_cast<size_t>(count) * FEAPREP_MAX_VALENCE)
     ring_scratch->resize(static_cast<size_t>(count) * FEAPREP_MAX_VALENCE);
   Mesh::HalfedgeHandle* rings = ring_scratch->data();
+  const bool prefetch = prefetch_pays(m);
   parallel_for(count, threads_1, chunk, [&](long i) {
     Candidate& c = out->list[i];
     Mesh::HalfedgeHandle* h = &rings[i * FEAPREP_MAX_VALENCE];
-    prefetch_ring(m, chosen, i, count);
+    if (prefetch) prefetch_ring(m, chosen, i, count);
     c.v = Mesh::VertexHandle(chosen[i]);
     c.n = ring_halfedges(m, c.v, h, FEAPREP_MAX_VALENCE);
     c.open = m.is_boundary(h[c.n - 1]);

@@ -60,9 +60,10 @@ void survey_vertices(const Surface& s, const std::vector<int>& vertices, const s
   const int count = static_cast<int>(todo.size());
   // (a surface of one region has no region boundary to look for: most parts)
   const bool regions = s.region_names.size() > 1;
+  const bool prefetch = prefetch_pays(m);
   parallel_for(count, threads, 1024, [&](long t) {
     const int i = todo[t];
-    prefetch_ring(m, todo, t, count);
+    if (prefetch) prefetch_ring(m, todo, t, count);
     (*dirty)[i] = 0;
     out->allowed[i] = 0;
     const Mesh::VertexHandle v(i);

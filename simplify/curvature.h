@@ -21,6 +21,10 @@ int ring_halfedges(const Mesh& m, Mesh::VertexHandle v, Mesh::HalfedgeHandle* ou
 // ahead, so that their walks find them in the cache (select on bracket_200k, 1 thread: -10%).
 // It reads order[t+4] and order[t+8] only below end (another thread may own the rest).
 void prefetch_ring(const Mesh& m, const std::vector<int>& order, long t, long end);
+// Whether prefetch_ring pays on m: a mesh of fewer vertices (some 100 bytes each of points,
+// half-edges and faces) stays in the caches, where the prefetches' address arithmetic is all
+// they add (fandisk: 1.8 of 208 million instructions).
+inline bool prefetch_pays(const Mesh& m) { return m.n_vertices() >= 65536; }
 
 struct VertexSurvey {
   std::vector<double> curvature;      // per vertex idx (written for surveyed vertices only)

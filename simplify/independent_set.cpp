@@ -41,9 +41,10 @@ void greedy(const Mesh& m, const std::vector<int>& order, size_t begin, size_t e
             std::vector<std::uint8_t>* mark, std::vector<int>* taken, std::vector<int>* border,
             std::vector<int>* touched) {
   std::vector<std::uint8_t>& mk = *mark;
+  const bool prefetch = prefetch_pays(m);
   for (size_t t = begin; t < end; ++t) {
     const int i = order[t];
-    prefetch_ring(m, order, static_cast<long>(t), static_cast<long>(end));
+    if (prefetch) prefetch_ring(m, order, static_cast<long>(t), static_cast<long>(end));
     if (mk[i]) continue;
     taken->push_back(i);
     mk[i] = kTaken;
