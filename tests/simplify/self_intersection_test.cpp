@@ -466,7 +466,9 @@ PatchCounts check_patches(const Mesh& m, double eps) {
       std::uint32_t fans = 0;
       const PatchCertificate cert = certify_ring_patch(m, fresh, v, ring, &n_ring, &fans);
       ++c.certified[static_cast<int>(cert)];
-      if (cert == PatchCertificate::whole_patch) EXPECT_EQ(fans, n_ring >= 32 ? ~0u : (1u << n_ring) - 1u);
+      if (cert == PatchCertificate::whole_patch) {
+        EXPECT_EQ(fans, n_ring >= 32 ? ~0u : (1u << n_ring) - 1u);
+      }
       if (fans != 0 && cert == PatchCertificate::shared_corners) ++c.partial;
       // a kept face with a corner at a ring vertex whose fan is clear
       auto on_clear_fan = [&](const TriRef& t) {
