@@ -311,14 +311,22 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads, const std::uint
   // the live faces in index order: a stable sort of the live slots under one key
   const long n_slots = static_cast<long>(m.n_faces());
   std::vector<int>& live = live_;
-  counting_sort_in_parts(
-      n_slots, 1, counting_sort_parts(n_slots, threads), threads,
-      [&](long f, auto&& fn) {
-        if (keep && !keep[f]) return;
-        if (!m.status(Mesh::FaceHandle(static_cast<int>(f))).deleted()) fn(0);
-      },
-      [&](long total) { live.resize(total); }, [&](long at, long f) { live[at] = static_cast<int>(f); }, &live_start_,
-      &slot_);
+  auto is_live = [&](long f) { return (!keep || keep[f]) && !m.status(Mesh::FaceHandle(static_cast<int>(f))).deleted(); };
+  if (threads <= 1) {
+    // (one loop: the sort's two walks over every slot were most of a late build in a part,
+    // whose mesh keeps the slots of all the faces removed so far)
+    live.clear();
+    for (long f = 0; f < n_slots; ++f)
+      if (is_live(f)) live.push_back(static_cast<int>(f));
+  } else {
+    counting_sort_in_parts(
+        n_slots, 1, counting_sort_parts(n_slots, threads), threads,
+        [&](long f, auto&& fn) {
+          if (is_live(f)) fn(0);
+        },
+        [&](long total) { live.resize(total); }, [&](long at, long f) { live[at] = static_cast<int>(f); },
+        &live_start_, &slot_);
+  }
   // boxes in float first (the grid's units come from their sizes and bounds), in quanta below
   std::vector<std::array<float, 6>>& fboxes = fboxes_;
   fboxes.resize(live.size());
@@ -327,9 +335,11 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads, const std::uint
   // bytes a face rather than the boxes' 24; the bounds are exact in any order, found in parts
   std::vector<float>& extent = extent_;
   extent.resize(live.size());
-  // every copy made here is version 0, the current one; dead slots keep no corners
-  face_.assign(n_slots, FaceRecord{});
+  // every copy made here is version 0, the current one. A dead face's record is left as it
+  // was: no copy of it is made, and a face added later counts its versions on from there.
+  if (static_cast<long>(face_.size()) < n_slots) face_.resize(n_slots);
   parallel_for(static_cast<long>(live.size()), threads, 2048, [&](long i) {
+    face_[live[i]].version = 0;
     const std::array<float, 6> b = float_box(m, Mesh::FaceHandle(live[i]), &face_[live[i]].corner);
     fboxes[i] = b;
     extent[i] = std::max({b[3] - b[0], b[4] - b[1], b[5] - b[2]});
