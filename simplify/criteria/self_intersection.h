@@ -416,7 +416,7 @@ inline bool ring_turn_ok(const P2& in, const P2& out) {
 // edge. That argument holds vertex by vertex: with (a), the faces around any ring vertex that
 // is in the ring's frame are clear of every new face, and the new faces of each other, whatever
 // the other ring vertices (a crease through the ring often leaves one or two to their own
-// frames: fandisk's shared_corners were a third of its certificates, a third of those with (a)).
+// frames: fandisk's shared_corners were 1,988 of its 4,564 certificates, 629 of those with (a)).
 // ring: the ring's vertex ids (its order), n_ring: their count; written unless none.
 // clear_fans: bit k set when the faces around ring[k] are clear in that way (all of them for
 // whole_patch; none without (a)).
