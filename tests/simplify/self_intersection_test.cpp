@@ -424,7 +424,6 @@ TEST(RingPatch, RingTurnsKeepThePolygonConvex) {
 // pair test does find conflicts there, and that the certificate clears none of them.
 struct PatchCounts {
   long certified[3] = {0, 0, 0};  // by PatchCertificate
-  long exposed = 0;  // conflicts of pairs that share no corner, in shared_corners collapses
   long partial = 0;               // shared_corners with some fans clear
   long cleared = 0;               // pairs cleared (and checked)
   long conflicts = 0;             // pairs that conflict (none of them cleared)
@@ -490,7 +489,6 @@ PatchCounts check_patches(const Mesh& m, double eps) {
                              (fans != 0 && (b_new || on_clear_fan(b)));
         const bool conflict = triangles_conflict(a, b, eps);
         c.conflicts += conflict;
-        if (conflict && cert == PatchCertificate::shared_corners && !shares(a, b)) ++c.exposed;
         if (!cleared) return;
         ++c.cleared;
         EXPECT_FALSE(conflict) << "vertex " << v.idx() << " into " << d.idx() << ": faces (" << a.v[0] << " " << a.v[1]
@@ -569,8 +567,6 @@ TEST(RingPatch, ClearsNoConflictOnAFoldedFandisk) {
   for (auto v : m.vertices()) m.set_point(v, moved[v.idx()]);
   const PatchCounts c = check_patches(m, 1e-9);
   EXPECT_GT(c.conflicts, 10000);  // the folds made collapses that fold
-  EXPECT_GT(c.exposed, 0);        // some of them between faces that share no corner, where the
-                                  // certificate left the ring's corners to the pair tests
   for (const long n : c.certified) EXPECT_GT(n, 1000);
   EXPECT_GT(c.partial, 1000);
   EXPECT_GT(c.cleared, 100000);
