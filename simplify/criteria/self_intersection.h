@@ -77,29 +77,42 @@ struct BoxedFace {
 };
 static_assert(sizeof(BoxedFace) == 16, "for_each_near reads a copy as one 16-byte vector");
 
-// Does a stored copy's box overlap box q (both in quanta)? One test of all lanes at once
-// (SSE2): a query tests each face it meets against each new face's box this way before it reads
-// the face's corners (new_faces_intersect).
+// Does a stored copy's box overlap box q (both in quanta), and start at or above `from` along
+// each axis (for_each_near reports a face from one cell only)? One test of all lanes at once
+// (SSE2): a copy is 8 int16 lanes, the face index (0, 1), lo (2-4), hi (5-7), refused when
+// lo > q.hi, or from > lo, or q.lo > hi. new_faces_intersect tests each face a query meets
+// against each new face's box this way before it reads the face's corners.
 struct QBoxTest {
+  static constexpr int kNoFrom[3] = {-32768, -32768, -32768};
 #ifdef __SSE2__
-  __m128i upper, lower;  // a copy's lanes (face, lo, hi) out of range when above upper or below lower
+  __m128i upper, lower;  // a copy is out of range where a lane is above upper or below lower
   QBoxTest() = default;
-  explicit QBoxTest(const QBox& q)
+  explicit QBoxTest(const QBox& q, const int* from = kNoFrom)
       : upper(_mm_setr_epi16(32767, 32767, static_cast<short>(q.hi[0]), static_cast<short>(q.hi[1]),
                              static_cast<short>(q.hi[2]), 32767, 32767, 32767)),
-        lower(_mm_setr_epi16(-32768, -32768, -32768, -32768, -32768, static_cast<short>(q.lo[0]),
-                             static_cast<short>(q.lo[1]), static_cast<short>(q.lo[2]))) {}
+        lower(_mm_setr_epi16(-32768, -32768, static_cast<short>(from[0]), static_cast<short>(from[1]),
+                             static_cast<short>(from[2]), static_cast<short>(q.lo[0]), static_cast<short>(q.lo[1]),
+                             static_cast<short>(q.lo[2]))) {}
+  // the same box, another `from` (for_each_near, cell by cell)
+  void set_from(const QBox& q, const int* from) {
+    lower = _mm_setr_epi16(-32768, -32768, static_cast<short>(from[0]), static_cast<short>(from[1]),
+                           static_cast<short>(from[2]), static_cast<short>(q.lo[0]), static_cast<short>(q.lo[1]),
+                           static_cast<short>(q.lo[2]));
+  }
   bool overlaps(const BoxedFace& b) const {
     const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(&b));
     return _mm_movemask_epi8(_mm_or_si128(_mm_cmpgt_epi16(v, upper), _mm_cmpgt_epi16(lower, v))) == 0;
   }
 #else
   QBox q;
+  int from[3];
   QBoxTest() = default;
-  explicit QBoxTest(const QBox& box) : q(box) {}
+  explicit QBoxTest(const QBox& box, const int* f = kNoFrom) : q(box), from{f[0], f[1], f[2]} {}
+  void set_from(const QBox&, const int* f) { from[0] = f[0], from[1] = f[1], from[2] = f[2]; }
   bool overlaps(const BoxedFace& b) const {
     return (b.lo[0] <= q.hi[0]) & (b.lo[1] <= q.hi[1]) & (b.lo[2] <= q.hi[2]) & (b.hi[0] >= q.lo[0]) &
-           (b.hi[1] >= q.lo[1]) & (b.hi[2] >= q.lo[2]);
+           (b.hi[1] >= q.lo[1]) & (b.hi[2] >= q.lo[2]) & (b.lo[0] >= from[0]) & (b.lo[1] >= from[1]) &
+           (b.lo[2] >= from[2]);
   }
 #endif
 };
@@ -311,44 +324,22 @@ void FaceGrid::for_each_near(const Vec3& lo, const Vec3& hi, Fn&& fn) const {
     c1[k] = q.hi[k] >> shift_;
   }
   int from[3];  // per axis: a copy is reported here when its box.lo >= from
-#ifdef __SSE2__
-  // A copy is 8 int16 lanes: the face index (0, 1), lo (2-4), hi (5-7). It is refused when
-  // lo > q.hi, or from > lo, or q.lo > hi, in any lane from 2 on: two compares of all lanes.
-  const __m128i upper = _mm_setr_epi16(0, 0, static_cast<short>(q.hi[0]), static_cast<short>(q.hi[1]),
-                                       static_cast<short>(q.hi[2]), 32767, 32767, 32767);
-  __m128i lower = upper;
-  auto take = [&](const BoxedFace& b) {
-    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(&b));
-    const __m128i out = _mm_or_si128(_mm_cmpgt_epi16(v, upper), _mm_cmpgt_epi16(lower, v));
-    return (_mm_movemask_epi8(out) & 0xfff0) == 0;
-  };
-  auto set_lower = [&] {
-    lower = _mm_setr_epi16(0, 0, static_cast<short>(from[0]), static_cast<short>(from[1]), static_cast<short>(from[2]),
-                           static_cast<short>(q.lo[0]), static_cast<short>(q.lo[1]), static_cast<short>(q.lo[2]));
-  };
-#else
-  auto take = [&](const BoxedFace& b) {
-    return (b.lo[0] <= q.hi[0]) & (b.lo[1] <= q.hi[1]) & (b.lo[2] <= q.hi[2]) & (b.hi[0] >= q.lo[0]) &
-           (b.hi[1] >= q.lo[1]) & (b.hi[2] >= q.lo[2]) & (b.lo[0] >= from[0]) & (b.lo[1] >= from[1]) &
-           (b.lo[2] >= from[2]);
-  };
-  auto set_lower = [] {};
-#endif
+  QBoxTest take(q);
   for (int z = c0[2]; z <= c1[2]; ++z) {
     from[2] = z == c0[2] ? 0 : z << shift_;
     for (int y = c0[1]; y <= c1[1]; ++y) {
       from[1] = y == c0[1] ? 0 : y << shift_;
       for (int x = c0[0]; x <= c1[0]; ++x) {
         from[0] = x == c0[0] ? 0 : x << shift_;
-        set_lower();
+        take.set_from(q, from);
         const long c = cell_index(x, y, z);
         for (int i = start_[c]; i < start_[c + 1]; ++i)
-          if (take(items_[i]) && item_version_[i] == version(items_[i].face) && fn(items_[i])) return;
+          if (take.overlaps(items_[i]) && item_version_[i] == version(items_[i].face) && fn(items_[i])) return;
         for (int n = head_[c]; n >= 0;) {
           const NodePool::Node& nd = node(n);
           if (nd.next >= 0) __builtin_prefetch(&node(nd.next));  // the chain's next miss, meanwhile
           for (int k = 0; k < NodePool::kSlots; ++k)
-            if (take(nd.box[k]) && nd.version[k] == version(nd.box[k].face) && fn(nd.box[k])) return;
+            if (take.overlaps(nd.box[k]) && nd.version[k] == version(nd.box[k].face) && fn(nd.box[k])) return;
           n = nd.next;
         }
       }
