@@ -402,6 +402,13 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads, const std::uint
   shift_ = lay_out(cell, dim_);
   inv_quantum_ = inv_cell_ * (1 << shift_);
   for (int c = 0; c < 3; ++c) qmax_[c] = (dim_[c] << shift_) - 1;
+  quanta_.inv = inv_quantum_;
+  lattice_quanta_.inv = lattice_inv_quantum_;
+  for (int c = 0; c < 3; ++c) {
+    quanta_.origin[c] = lattice_quanta_.origin[c] = origin_[c];
+    quanta_.qmax[c] = qmax_[c];
+    lattice_quanta_.qmax[c] = (lattice_dim_[c] << lattice_shift_) - 1;
+  }
   // The cells in memory: the axis with the most cells outermost, the one with the fewest
   // innermost. The slabs of a split pass (pass.cpp) cut the surface across its longest axis
   // and write the overflow heads of their cells side by side: with that axis outermost their
@@ -490,11 +497,11 @@ double FaceGrid::cell_boundary(int axis, double x) const {
 
 long FaceGrid::lattice_copies(const Vec3& lo, const Vec3& hi) const {
   // quantize's rounding, in the lattice's quanta
-  auto cell_of = [&](double x, int k) {
-    return quantum_of(x, origin_[k], lattice_inv_quantum_, (lattice_dim_[k] << lattice_shift_) - 1) >> lattice_shift_;
-  };
+  int a[3], b[3];
+  lattice_quanta_.of(lo, a);
+  lattice_quanta_.of(hi, b);
   long n = 1;
-  for (int k = 0; k < 3; ++k) n *= cell_of(hi[k], k) - cell_of(lo[k], k) + 1;
+  for (int k = 0; k < 3; ++k) n *= (b[k] >> lattice_shift_) - (a[k] >> lattice_shift_) + 1;
   return n;
 }
 

@@ -256,11 +256,34 @@ class FaceGrid {
   double lattice_inv_quantum_ = 1;
   // The cells of the lattice's size that a box [lo, hi] overlaps.
   long lattice_copies(const Vec3& lo, const Vec3& hi) const;
-  // The quantum of coordinate x (quantize), of quanta 1 / inv_quantum from origin, 0 .. qmax.
-  static int quantum_of(double x, double origin, double inv_quantum, int qmax) {
-    const double t = (x - origin) * inv_quantum;
-    return !(t > 0) ? 0 : (t >= qmax ? qmax : static_cast<int>(t));
-  }
+  // Quanta of 1 / inv from origin, 0 .. qmax along each axis (quantize, lattice_copies).
+  struct Quanta {
+    double origin[3] = {0, 0, 0}, inv = 1, qmax[3] = {0, 0, 0};
+    // The quantum of each coordinate of p: floor((p - origin) inv), clamped to 0 .. qmax, the
+    // clamps taken before the conversion (a point far outside must not overflow an int; NaN
+    // goes to 0). Two axes in one SSE2 lane pair and the third alone: maxpd gives its second
+    // operand, 0, for t <= 0 and for NaN; minpd gives qmax for t >= qmax; the conversion
+    // truncates, a floor for t >= 0.
+    void of(const Vec3& p, int* out) const {
+#ifdef __SSE2__
+      const __m128d zero = _mm_setzero_pd(), inv2 = _mm_set1_pd(inv);
+      __m128d xy = _mm_mul_pd(_mm_sub_pd(_mm_loadu_pd(p.data()), _mm_loadu_pd(origin)), inv2);
+      __m128d z = _mm_mul_sd(_mm_sub_sd(_mm_load_sd(p.data() + 2), _mm_load_sd(origin + 2)), inv2);
+      xy = _mm_min_pd(_mm_max_pd(xy, zero), _mm_loadu_pd(qmax));
+      z = _mm_min_sd(_mm_max_sd(z, zero), _mm_load_sd(qmax + 2));
+      const __m128i ixy = _mm_cvttpd_epi32(xy);
+      out[0] = _mm_cvtsi128_si32(ixy);
+      out[1] = _mm_cvtsi128_si32(_mm_shuffle_epi32(ixy, 1));
+      out[2] = _mm_cvtsi128_si32(_mm_cvttpd_epi32(z));
+#else
+      for (int k = 0; k < 3; ++k) {
+        const double t = (p[k] - origin[k]) * inv;
+        out[k] = !(t > 0) ? 0 : (t >= qmax[k] ? static_cast<int>(qmax[k]) : static_cast<int>(t));
+      }
+#endif
+    }
+  };
+  Quanta quanta_, lattice_quanta_;  // the grid's (quantize) and the lattice's (lattice_copies)
   int dim_[3] = {1, 1, 1};
   // cell (x, y, z) is at x stride_[0] + y stride_[1] + z stride_[2]: the axis with the most
   // cells outermost (build)
@@ -298,12 +321,9 @@ inline QBox FaceGrid::quantize(const Vec3& lo, const Vec3& hi) const {
   // q(x) <= q(y): boxes that overlap or touch still do in quanta. Clamped to the grid, and the
   // floor taken by truncation, decided before the conversion (a box far outside the grid must
   // not overflow an int; NaN goes to 0).
-  auto q_of = [&](double x, int k) { return quantum_of(x, origin_[k], inv_quantum_, qmax_[k]); };
   QBox q;
-  for (int k = 0; k < 3; ++k) {
-    q.lo[k] = q_of(lo[k], k);
-    q.hi[k] = q_of(hi[k], k);
-  }
+  quanta_.of(lo, q.lo);
+  quanta_.of(hi, q.hi);
   return q;
 }
 

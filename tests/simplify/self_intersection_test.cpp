@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <map>
+#include <limits>
 #include <random>
 #include <string>
 
@@ -293,6 +294,33 @@ TEST(FaceGrid, QuantizedBoxesKeepEveryOverlap) {
     ++checked;
   }
   EXPECT_EQ(checked, 20000);
+}
+
+// Ends far outside the grid, infinite or NaN are clamped to its quanta, not converted out of
+// an int's range: below the grid (and NaN) to the first quantum, above it to the last, and
+// every point of the surface lies between.
+TEST(FaceGrid, QuantaClampedAtTheGridsEnds) {
+  GridCase g;
+  const Mesh& m = g.s.mesh;
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  const QBox far = g.grid.quantize(Vec3(-1e300, -inf, nan), Vec3(1e300, inf, 1e300));
+  const QBox top = g.grid.quantize(Vec3(inf, inf, inf), Vec3(inf, inf, inf));
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(far.lo[k], 0) << "axis " << k;
+    EXPECT_EQ(far.hi[k], top.hi[k]) << "axis " << k;
+    EXPECT_GT(top.hi[k], 0) << "axis " << k;
+    EXPECT_LT(top.hi[k], 32768) << "axis " << k;
+  }
+  int inside = 0;
+  for (const auto v : m.vertices()) {
+    const QBox q = g.grid.quantize(m.point(v), m.point(v));
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_GE(q.lo[k], 0);
+      ASSERT_LE(q.hi[k], top.hi[k]);
+    }
+    ++inside;
+  }
+  EXPECT_EQ(inside, static_cast<int>(m.n_vertices()));
 }
 
 // The walk stops as soon as the callback says so.
