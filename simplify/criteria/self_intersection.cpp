@@ -431,10 +431,15 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads, const std::uint
   });
   // the static part: faces by cell, every cell their boxes overlap, in face order
   auto cells_of = [&](long i, auto&& fn) {
+    // (the ends and strides in locals: fn writes memory, which they would be read again from)
     const BoxedFace& b = boxes[i];
-    for (int z = b.lo[2] >> shift_; z <= b.hi[2] >> shift_; ++z)
-      for (int y = b.lo[1] >> shift_; y <= b.hi[1] >> shift_; ++y)
-        for (int x = b.lo[0] >> shift_; x <= b.hi[0] >> shift_; ++x) fn(cell_index(x, y, z));
+    const int sh = shift_;
+    const int x0 = b.lo[0] >> sh, x1 = b.hi[0] >> sh, y0 = b.lo[1] >> sh, y1 = b.hi[1] >> sh;
+    const int z0 = b.lo[2] >> sh, z1 = b.hi[2] >> sh;
+    const long sx = stride_[0], sy = stride_[1], sz = stride_[2];
+    for (int z = z0; z <= z1; ++z)
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x) fn(x * sx + y * sy + z * sz);
   };
   auto size_items = [&](long total) {
     if (total > items_capacity_) {
@@ -522,9 +527,12 @@ void FaceGrid::add(Mesh::FaceHandle f, const std::array<int, 3>& corner, const V
 void FaceGrid::add(BoxedFace b, const std::array<int, 3>& corner, int pool) {
   const std::uint32_t version = next_version(b.face);  // older copies of the face are stale from now on
   face_[b.face].corner = corner;
-  for (int z = b.lo[2] >> shift_; z <= b.hi[2] >> shift_; ++z)
-    for (int y = b.lo[1] >> shift_; y <= b.hi[1] >> shift_; ++y)
-      for (int x = b.lo[0] >> shift_; x <= b.hi[0] >> shift_; ++x) {
+  const int sh = shift_;  // (in locals, as in build)
+  const int x0 = b.lo[0] >> sh, x1 = b.hi[0] >> sh, y0 = b.lo[1] >> sh, y1 = b.hi[1] >> sh;
+  const int z0 = b.lo[2] >> sh, z1 = b.hi[2] >> sh;
+  for (int z = z0; z <= z1; ++z)
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
         const long c = cell_index(x, y, z);
         // into a free slot of the cell's newest node, else a new node in front (cells are
         // written by one caller at a time, whichever pool holds their nodes)

@@ -353,8 +353,12 @@ void FaceGrid::for_each_near(const Vec3& lo, const Vec3& hi, Fn&& fn) const {
         from[0] = x == c0[0] ? 0 : x << shift_;
         take.set_from(q, from);
         const long c = cell_index(x, y, z);
-        for (int i = start_[c]; i < start_[c + 1]; ++i)
-          if (take.overlaps(items_[i]) && item_version_[i] == version(items_[i].face) && fn(items_[i])) return;
+        // (the cell's ends and the arrays in locals: fn writes memory, which they would be
+        // read again from at every copy)
+        const BoxedFace* items = items_.get();
+        const std::uint32_t* item_version = item_version_.get();
+        for (int i = start_[c], end = start_[c + 1]; i < end; ++i)
+          if (take.overlaps(items[i]) && item_version[i] == version(items[i].face) && fn(items[i])) return;
         for (int n = head_[c]; n >= 0;) {
           const NodePool::Node& nd = node(n);
           if (nd.next >= 0) __builtin_prefetch(&node(nd.next));  // the chain's next miss, meanwhile
