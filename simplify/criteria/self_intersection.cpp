@@ -779,18 +779,19 @@ bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, const std::vector<
     // exact boxes at most: a pair that is not near enough for a conflict takes a test more,
     // with the same answer). The face's corners are read only for those. On a whole patch no
     // face left here shares a corner with a new face (their corners are the ring's).
+    // (the new faces it overlaps as bits, without a branch on each: which do is unpredictable)
+    std::uint32_t near = 0;
+    for (size_t t = 0; t < nt; ++t) near |= std::uint32_t{qbox[t].overlaps(bf)} << t;
+    if (!near) return false;
     TriRef other;
-    bool loaded = false, planed = false;
+    for (int k = 0; k < 3; ++k) {
+      other.v[k] = corner[k];
+      other.p[k] = m.point(Mesh::VertexHandle(corner[k]));
+    }
+    bool planed = false;
     Plane other_plane;
-    for (size_t t = 0; t < nt; ++t) {
-      if (!qbox[t].overlaps(bf)) continue;
-      if (!loaded) {
-        for (int k = 0; k < 3; ++k) {
-          other.v[k] = corner[k];
-          other.p[k] = m.point(Mesh::VertexHandle(corner[k]));
-        }
-        loaded = true;
-      }
+    for (; near; near &= near - 1) {
+      const int t = std::countr_zero(near);
       if (corners_clear && !patch_clear && share_corner(fresh[t], other)) continue;
       if (!planed) {
         other_plane = plane_of(other.p);

@@ -357,8 +357,23 @@ void FaceGrid::for_each_near(const Vec3& lo, const Vec3& hi, Fn&& fn) const {
         // read again from at every copy)
         const BoxedFace* items = items_.get();
         const std::uint32_t* item_version = item_version_.get();
-        for (int i = start_[c], end = start_[c + 1]; i < end; ++i)
-          if (take.overlaps(items[i]) && item_version[i] == version(items[i].face) && fn(items[i])) return;
+        // The copies that pass the box test, picked without a branch (which copies do is
+        // unpredictable: a branch on each was a misprediction every few copies), a stretch
+        // at a time; then those that are current go to fn.
+        constexpr int kStretch = 32;
+        int picked[kStretch];
+        for (int i0 = start_[c], end = start_[c + 1]; i0 < end; i0 += kStretch) {
+          const int i1 = std::min(end, i0 + kStretch);
+          int n_picked = 0;
+          for (int i = i0; i < i1; ++i) {
+            picked[n_picked] = i;
+            n_picked += take.overlaps(items[i]) ? 1 : 0;
+          }
+          for (int k = 0; k < n_picked; ++k) {
+            const int i = picked[k];
+            if (item_version[i] == version(items[i].face) && fn(items[i])) return;
+          }
+        }
         for (int n = head_[c]; n >= 0;) {
           const NodePool::Node& nd = node(n);
           if (nd.next >= 0) __builtin_prefetch(&node(nd.next));  // the chain's next miss, meanwhile
