@@ -279,10 +279,10 @@ FP_FN int fp_ball_meets_triangle(real3 p, real r, real3 a, real3 b, real3 c) {
 /* Cheap box test (paper 5.5, intersect2D): does the sphere's bounding box overlap the
  * triangle's bounding box? */
 FP_FN int fp_sphere_tri_box_overlap(real3 p, real r, const fp_tri* t) {
-  if (p.x + r < t->lo.x || p.x - r > t->hi.x) return 0;
-  if (p.y + r < t->lo.y || p.y - r > t->hi.y) return 0;
-  if (p.z + r < t->lo.z || p.z - r > t->hi.z) return 0;
-  return 1;
+  /* the six tests and-ed together, not branched on: which fails is unpredictable (written as
+   * "not below" and "not above", so that a NaN passes, as a branch on each would let it) */
+  return !(p.x + r < t->lo.x) & !(p.x - r > t->hi.x) & !(p.y + r < t->lo.y) & !(p.y - r > t->hi.y) &
+         !(p.z + r < t->lo.z) & !(p.z - r > t->hi.z);
 }
 
 /* A zone stays on its (changed) face while that face still passes within this fraction of

@@ -7,6 +7,8 @@
 // vertices meet across the split, the one the serial visit would reach first stays.
 // The split depends on the vertices only, never on the thread count, so neither does the set.
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 
 #include "common/cache_line.h"
 #include "common/parallel_for.h"
@@ -29,10 +31,40 @@ bool flatter(const std::vector<double>& curvature, int a, int b) {
 
 // Most vertices of a CAD part are flat (curvature exactly 0) and already in index order: only
 // the others need sorting.
+// The others by a radix sort on their curvature's bits, least significant byte first: for
+// doubles >= 0 (a curvature is a sum of terms >= 0) the bits as an unsigned integer order as
+// the values do, and each pass is stable, so vertices of equal curvature stay in index order,
+// as `flatter` has them. Comparisons would branch unpredictably at every step (std::sort took
+// 1.7% of fandisk's time). Bytes that all keys share are skipped.
 void sort_flattest_first(const std::vector<double>& curvature, std::vector<int>::iterator begin,
                          std::vector<int>::iterator end) {
   const auto flat_end = std::stable_partition(begin, end, [&](int i) { return curvature[i] == 0; });
-  std::sort(flat_end, end, [&](int a, int b) { return flatter(curvature, a, b); });
+  const size_t n = static_cast<size_t>(end - flat_end);
+  if (n < 64 || !std::is_sorted(flat_end, end)) {
+    std::sort(flat_end, end, [&](int a, int b) { return flatter(curvature, a, b); });
+    return;
+  }
+  struct Item {
+    std::uint64_t key;
+    int v;
+  };
+  std::vector<Item> a(n), b(n);
+  std::uint64_t all_and = ~std::uint64_t{0}, all_or = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const int v = flat_end[static_cast<long>(i)];
+    a[i] = {std::bit_cast<std::uint64_t>(curvature[v]), v};
+    all_and &= a[i].key;
+    all_or |= a[i].key;
+  }
+  for (int shift = 0; shift < 64; shift += 8) {
+    if ((((all_and ^ all_or) >> shift) & 0xff) == 0) continue;  // the same byte in every key
+    size_t count[257] = {};
+    for (const Item& it : a) ++count[((it.key >> shift) & 0xff) + 1];
+    for (int d = 0; d < 256; ++d) count[d + 1] += count[d];
+    for (const Item& it : a) b[count[(it.key >> shift) & 0xff]++] = it;
+    a.swap(b);
+  }
+  for (size_t i = 0; i < n; ++i) flat_end[static_cast<long>(i)] = a[i].v;
 }
 
 // The greedy visit over `order`, blocking only vertices in [lo, hi); taken vertices with a

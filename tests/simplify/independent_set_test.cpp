@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <numeric>
@@ -84,6 +85,43 @@ TEST(IndependentSet, HalvesGiveAnIndependentFlattestFirstSetCloseToTheSerialOne)
               eligible.size());
   EXPECT_GE(two.size(), serial * 99 / 100);
   EXPECT_LE(two.size(), serial * 101 / 100);
+}
+
+// Below the split, the set is exactly the serial greedy visit's, in its order: the vertices
+// (eligible in index order, as the passes list them) sorted flattest first by a radix sort on
+// the curvatures' bits, ties by index, and taken unless a neighbour was. Curvatures over many
+// magnitudes, with ties and zeros.
+TEST(IndependentSet, SerialSetIsTheGreedyVisitFlattestFirst) {
+  Surface s;
+  box_surface(&s);
+  const Mesh& m = s.mesh;
+  std::vector<double> curv(m.n_vertices());
+  unsigned state = 7u;
+  for (auto& x : curv) {
+    state = state * 1664525u + 1013904223u;
+    const unsigned r = state >> 8;
+    x = r % 5 == 0 ? 0.0 : std::ldexp(1.0 + (r % 97) / 97.0, static_cast<int>(r % 61) - 40);
+  }
+  {
+    std::vector<int> eligible;
+    for (auto v : m.vertices())
+      if (v.idx() % 2 == 0) eligible.push_back(v.idx());  // 14,701: below the split
+    std::vector<std::uint8_t> blocked;
+    const std::vector<int> got = greedy_independent_set(m, curv, eligible, &blocked, 1);
+
+    std::vector<int> order = eligible;
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return earlier(curv, a, b); });
+    std::vector<char> mark(m.n_vertices(), 0);
+    std::vector<int> want;
+    for (int i : order) {
+      if (mark[i]) continue;
+      want.push_back(i);
+      mark[i] = 1;
+      for (auto u : m.vv_range(Mesh::VertexHandle(i))) mark[u.idx()] = 1;
+    }
+    ASSERT_GT(want.size(), 1000u);
+    EXPECT_EQ(got, want);
+  }
 }
 
 }  // namespace
