@@ -50,11 +50,17 @@ void sort_flattest_first(const std::vector<double>& curvature, std::vector<int>:
   };
   std::vector<Item> a(n), b(n);
   std::uint64_t all_and = ~std::uint64_t{0}, all_or = 0;
+  bool ordered = true;  // every key >= 0 (a negative or a NaN would break the bits' order)
   for (size_t i = 0; i < n; ++i) {
     const int v = flat_end[static_cast<long>(i)];
     a[i] = {std::bit_cast<std::uint64_t>(curvature[v]), v};
     all_and &= a[i].key;
     all_or |= a[i].key;
+    ordered &= curvature[v] >= 0;
+  }
+  if (!ordered) {  // (never from the survey; then by comparisons)
+    std::sort(flat_end, end, [&](int x, int y) { return flatter(curvature, x, y); });
+    return;
   }
   for (int shift = 0; shift < 64; shift += 8) {
     if ((((all_and ^ all_or) >> shift) & 0xff) == 0) continue;  // the same byte in every key

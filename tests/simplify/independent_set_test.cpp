@@ -90,7 +90,7 @@ TEST(IndependentSet, HalvesGiveAnIndependentFlattestFirstSetCloseToTheSerialOne)
 // Below the split, the set is exactly the serial greedy visit's, in its order: the vertices
 // (eligible in index order, as the passes list them) sorted flattest first by a radix sort on
 // the curvatures' bits, ties by index, and taken unless a neighbour was. Curvatures over many
-// magnitudes, with ties and zeros.
+// magnitudes, with ties and zeros; then some below 0 too (the sort falls back to comparisons).
 TEST(IndependentSet, SerialSetIsTheGreedyVisitFlattestFirst) {
   Surface s;
   box_surface(&s);
@@ -102,15 +102,20 @@ TEST(IndependentSet, SerialSetIsTheGreedyVisitFlattestFirst) {
     const unsigned r = state >> 8;
     x = r % 5 == 0 ? 0.0 : std::ldexp(1.0 + (r % 97) / 97.0, static_cast<int>(r % 61) - 40);
   }
-  {
+  for (int k = 0; k < 2; ++k) {
+    // the second time with some curvatures below 0, which no survey gives: sorted by value still
+    if (k == 1)
+      for (size_t i = 0; i < curv.size(); i += 7) curv[i] = -curv[i];
     std::vector<int> eligible;
     for (auto v : m.vertices())
       if (v.idx() % 2 == 0) eligible.push_back(v.idx());  // 14,701: below the split
     std::vector<std::uint8_t> blocked;
     const std::vector<int> got = greedy_independent_set(m, curv, eligible, &blocked, 1);
 
+    // the flat ones (exactly 0) first, in index order, then the others by (curvature, index)
     std::vector<int> order = eligible;
-    std::sort(order.begin(), order.end(), [&](int a, int b) { return earlier(curv, a, b); });
+    const auto flat_end = std::stable_partition(order.begin(), order.end(), [&](int i) { return curv[i] == 0; });
+    std::sort(flat_end, order.end(), [&](int a, int b) { return earlier(curv, a, b); });
     std::vector<char> mark(m.n_vertices(), 0);
     std::vector<int> want;
     for (int i : order) {
@@ -120,7 +125,7 @@ TEST(IndependentSet, SerialSetIsTheGreedyVisitFlattestFirst) {
       for (auto u : m.vv_range(Mesh::VertexHandle(i))) mark[u.idx()] = 1;
     }
     ASSERT_GT(want.size(), 1000u);
-    EXPECT_EQ(got, want);
+    EXPECT_EQ(got, want) << (k == 0 ? "curvatures >= 0" : "some curvatures < 0");
   }
 }
 
