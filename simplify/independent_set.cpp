@@ -39,11 +39,10 @@ bool flatter(const std::vector<double>& curvature, int a, int b) {
 void sort_flattest_first(const std::vector<double>& curvature, std::vector<int>::iterator begin,
                          std::vector<int>::iterator end) {
   const auto flat_end = std::stable_partition(begin, end, [&](int i) { return curvature[i] == 0; });
+  // (a few, or not in index order, or a key the bits do not order: never from the passes)
+  auto by_comparisons = [&] { std::sort(flat_end, end, [&](int a, int b) { return flatter(curvature, a, b); }); };
   const size_t n = static_cast<size_t>(end - flat_end);
-  if (n < 64 || !std::is_sorted(flat_end, end)) {
-    std::sort(flat_end, end, [&](int a, int b) { return flatter(curvature, a, b); });
-    return;
-  }
+  if (n < 64 || !std::is_sorted(flat_end, end)) return by_comparisons();
   struct Item {
     std::uint64_t key;
     int v;
@@ -58,10 +57,7 @@ void sort_flattest_first(const std::vector<double>& curvature, std::vector<int>:
     all_or |= a[i].key;
     ordered &= curvature[v] >= 0;
   }
-  if (!ordered) {  // (never from the survey; then by comparisons)
-    std::sort(flat_end, end, [&](int x, int y) { return flatter(curvature, x, y); });
-    return;
-  }
+  if (!ordered) return by_comparisons();
   for (int shift = 0; shift < 64; shift += 8) {
     if ((((all_and ^ all_or) >> shift) & 0xff) == 0) continue;  // the same byte in every key
     size_t count[257] = {};

@@ -394,20 +394,19 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads, const std::uint
   };
   lattice_ = cell;
   inv_lattice_ = 1.0 / cell;
-  lattice_shift_ = lay_out(cell, lattice_dim_);  // the quanta cells of this size would have
-  lattice_inv_quantum_ = inv_lattice_ * (1 << lattice_shift_);
+  int lattice_dim[3];
+  lattice_shift_ = lay_out(cell, lattice_dim);  // the quanta cells of this size would have
   cell *= std::max(1, coarsen);  // (fewer cells than max_cells, and fewer quanta per axis)
   cell_ = cell;
   inv_cell_ = 1.0 / cell;
   shift_ = lay_out(cell, dim_);
-  inv_quantum_ = inv_cell_ * (1 << shift_);
-  for (int c = 0; c < 3; ++c) qmax_[c] = (dim_[c] << shift_) - 1;
-  quanta_.inv = inv_quantum_;
-  lattice_quanta_.inv = lattice_inv_quantum_;
+  // quanta from the origin, up to the last along each axis: dim << shift - 1
+  quanta_.inv = inv_cell_ * (1 << shift_);
+  lattice_quanta_.inv = inv_lattice_ * (1 << lattice_shift_);
   for (int c = 0; c < 3; ++c) {
     quanta_.origin[c] = lattice_quanta_.origin[c] = origin_[c];
-    quanta_.qmax[c] = qmax_[c];
-    lattice_quanta_.qmax[c] = (lattice_dim_[c] << lattice_shift_) - 1;
+    quanta_.qmax[c] = (dim_[c] << shift_) - 1;
+    lattice_quanta_.qmax[c] = (lattice_dim[c] << lattice_shift_) - 1;
   }
   // The cells in memory: the axis with the most cells outermost, the one with the fewest
   // innermost. The slabs of a split pass (pass.cpp) cut the surface across its longest axis
@@ -430,17 +429,7 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads, const std::uint
     boxes[i] = boxed_from(live[i], quantize(Vec3(f[0], f[1], f[2]), Vec3(f[3], f[4], f[5])));
   });
   // the static part: faces by cell, every cell their boxes overlap, in face order
-  auto cells_of = [&](long i, auto&& fn) {
-    // (the ends and strides in locals: fn writes memory, which they would be read again from)
-    const BoxedFace& b = boxes[i];
-    const int sh = shift_;
-    const int x0 = b.lo[0] >> sh, x1 = b.hi[0] >> sh, y0 = b.lo[1] >> sh, y1 = b.hi[1] >> sh;
-    const int z0 = b.lo[2] >> sh, z1 = b.hi[2] >> sh;
-    const long sx = stride_[0], sy = stride_[1], sz = stride_[2];
-    for (int z = z0; z <= z1; ++z)
-      for (int y = y0; y <= y1; ++y)
-        for (int x = x0; x <= x1; ++x) fn(x * sx + y * sy + z * sz);
-  };
+  auto cells_of = [&](long i, auto&& fn) { for_each_cell(boxes[i], fn); };
   auto size_items = [&](long total) {
     if (total > items_capacity_) {
       items_.reset(new BoxedFace[total]);  // left uninitialised: every slot is filled
@@ -527,27 +516,21 @@ void FaceGrid::add(Mesh::FaceHandle f, const std::array<int, 3>& corner, const V
 void FaceGrid::add(BoxedFace b, const std::array<int, 3>& corner, int pool) {
   const std::uint32_t version = next_version(b.face);  // older copies of the face are stale from now on
   face_[b.face].corner = corner;
-  const int sh = shift_;  // (in locals, as in build)
-  const int x0 = b.lo[0] >> sh, x1 = b.hi[0] >> sh, y0 = b.lo[1] >> sh, y1 = b.hi[1] >> sh;
-  const int z0 = b.lo[2] >> sh, z1 = b.hi[2] >> sh;
-  for (int z = z0; z <= z1; ++z)
-    for (int y = y0; y <= y1; ++y)
-      for (int x = x0; x <= x1; ++x) {
-        const long c = cell_index(x, y, z);
-        // into a free slot of the cell's newest node, else a new node in front (cells are
-        // written by one caller at a time, whichever pool holds their nodes)
-        if (head_[c] >= 0) {
-          NodePool::Node& nd = node(head_[c]);
-          int k = 1;
-          while (k < NodePool::kSlots && nd.box[k].face >= 0) ++k;
-          if (k < NodePool::kSlots) {
-            nd.box[k] = b;
-            nd.version[k] = version;
-            continue;
-          }
-        }
-        head_[c] = (pool << kPoolShift) | pools_[pool].push(b, version, head_[c]);
+  for_each_cell(b, [&](long c) {
+    // into a free slot of the cell's newest node, else a new node in front (cells are written
+    // by one caller at a time, whichever pool holds their nodes)
+    if (head_[c] >= 0) {
+      NodePool::Node& nd = node(head_[c]);
+      int k = 1;
+      while (k < NodePool::kSlots && nd.box[k].face >= 0) ++k;
+      if (k < NodePool::kSlots) {
+        nd.box[k] = b;
+        nd.version[k] = version;
+        return;
       }
+    }
+    head_[c] = (pool << kPoolShift) | pools_[pool].push(b, version, head_[c]);
+  });
 }
 
 bool ring_is_flat(const Vec3& v, const Vec3* ring, int n, double eps) {

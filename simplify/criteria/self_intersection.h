@@ -250,12 +250,23 @@ class FaceGrid {
   Vec3 origin_;
   double cell_ = 1, inv_cell_ = 1;
   double lattice_ = 1, inv_lattice_ = 1;  // the mean extent's cell (build)
-  // the quantization that cells of the lattice's size would have had (lattice_copies)
-  int lattice_dim_[3] = {1, 1, 1};
+  // the quantization that cells of the lattice's size would have had (lattice_copies; its
+  // quanta in lattice_quanta_)
   int lattice_shift_ = 0;
-  double lattice_inv_quantum_ = 1;
   // The cells of the lattice's size that a box [lo, hi] overlaps.
   long lattice_copies(const Vec3& lo, const Vec3& hi) const;
+  // fn(cell index) for every cell box b overlaps (build, add). The ends and strides in locals:
+  // fn writes memory, which they would be read again from.
+  template <class Fn>
+  void for_each_cell(const BoxedFace& b, Fn&& fn) const {
+    const int sh = shift_;
+    const int x0 = b.lo[0] >> sh, x1 = b.hi[0] >> sh, y0 = b.lo[1] >> sh, y1 = b.hi[1] >> sh;
+    const int z0 = b.lo[2] >> sh, z1 = b.hi[2] >> sh;
+    const long sx = stride_[0], sy = stride_[1], sz = stride_[2];
+    for (int z = z0; z <= z1; ++z)
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x) fn(x * sx + y * sy + z * sz);
+  }
   // Quanta of 1 / inv from origin, 0 .. qmax along each axis (quantize, lattice_copies).
   struct Quanta {
     double origin[3] = {0, 0, 0}, inv = 1, qmax[3] = {0, 0, 0};
@@ -289,9 +300,7 @@ class FaceGrid {
   // cells outermost (build)
   long stride_[3] = {1, 1, 1};
   // quanta per cell: 2^shift_, as many as int16 holds for the longest axis (at most 2^10)
-  int shift_ = 0;
-  double inv_quantum_ = 1;
-  int qmax_[3] = {0, 0, 0};  // the last quantum along each axis: dim << shift - 1
+  int shift_ = 0;  // (the quanta themselves: quanta_)
   long faces_at_build_ = 0;
   std::vector<int> start_;                 // static CSR: faces per cell at build time
   std::unique_ptr<BoxedFace[]> items_;    // the static faces, cell after cell
