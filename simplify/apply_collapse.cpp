@@ -14,6 +14,8 @@ void apply_collapse(PassState* st, ApplyScope* scope, const Candidate& c, const 
   // Ring faces before the collapse: slot k keeps its handle unless it is f_{j-1} or f_j.
   Mesh::FaceHandle face[FEAPREP_MAX_VALENCE];
   for (int k = 0; k < nf; ++k) face[k] = m.face_handle(h[k]);
+  if (st->grid_ready)
+    for (int k = 0; k < nf; ++k) st->grid.prefetch(face[k].idx());  // (read at the end)
   for (int k = 0; k < nf; ++k)
     if (!fp_face_survives(c.n, c.open ? 1 : 0, j, k)) {
       const int r = m.property(st->s->region, face[k]);

@@ -337,7 +337,11 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads, const std::uint
   extent.resize(live.size());
   // every copy made here is version 0, the current one. A dead face's record is left as it
   // was: no copy of it is made, and a face added later counts its versions on from there.
-  if (static_cast<long>(face_.size()) < n_slots) face_.resize(n_slots);
+  if (static_cast<long>(face_.size()) < n_slots) {
+    face_.resize(n_slots);
+    track_.resize(n_slots);
+  }
+  const std::uint32_t this_build = ++build_;  // every track of an earlier build is void from now on
   parallel_for(static_cast<long>(live.size()), threads, 2048, [&](long i) {
     face_[live[i]].version = 0;
     const std::array<float, 6> b = float_box(m, Mesh::FaceHandle(live[i]), &face_[live[i]].corner);
@@ -442,6 +446,20 @@ void FaceGrid::build(const Mesh& m, long max_cells, int threads, const std::uint
                          [&](long at, long i) {
                            items_[at] = boxes[i];
                            item_version_[at] = 0;
+                           // a face's copies come one after another, in its cells' order
+                           Track& t = track_[boxes[i].face];
+                           int k = 0;
+                           if (t.build != this_build) {
+                             t.build = this_build;
+                             for (int a = 0; a < 3; ++a) {
+                               t.lo[a] = boxes[i].lo[a];
+                               t.hi[a] = boxes[i].hi[a];
+                             }
+                             std::fill(t.at, t.at + kTracked, kNoCopy);
+                           } else {
+                             while (k < kTracked && t.at[k] != kNoCopy) ++k;
+                           }
+                           if (k < kTracked) t.at[k] = static_cast<std::int32_t>(at);
                          },
                          &start_, &slot_);
 }
@@ -465,9 +483,11 @@ void FaceGrid::rename(const std::vector<int>& face_map, const std::vector<int>& 
         if (nd.box[k].face >= 0) rename(nd.box[k], nd.version[k]);
     });
   std::vector<FaceRecord> renamed(n_faces);
+  std::vector<Track> renamed_track(n_faces);
   const long n_old = static_cast<long>(std::min(face_map.size(), face_.size()));
   parallel_for(n_old, threads, 65536, [&](long f) {
     if (face_map[f] < 0) return;
+    renamed_track[face_map[f]] = track_[f];
     FaceRecord& to = renamed[face_map[f]];
     to.version = face_[f].version;
     // a live face's corners are live vertices (a record never filled keeps -1)
@@ -477,11 +497,27 @@ void FaceGrid::rename(const std::vector<int>& face_map, const std::vector<int>& 
     }
   });
   face_.swap(renamed);
+  track_.swap(renamed_track);
 }
 
 long FaceGrid::added_since_build() const {
   long n = 0;
   for (const auto& pool : pools_) n += static_cast<long>(pool.copies);
+  return n;
+}
+
+FaceGrid::Census FaceGrid::census() const {
+  Census n;
+  auto count = [&](const BoxedFace& b, std::uint32_t v) {
+    if (b.face < 0 || b.lo[0] > b.hi[0]) return;
+    if (v == version(b.face)) ++n.current;
+    else ++n.stale;
+  };
+  const long n_items = start_.empty() ? 0 : start_.back();
+  for (long i = 0; i < n_items; ++i) count(items_[i], item_version_[i]);
+  for (long c = 0; c < static_cast<long>(head_.size()); ++c)
+    for (int r = head_[c]; r >= 0; r = node(r).next)
+      for (int k = 0; k < NodePool::kSlots; ++k) count(node(r).box[k], node(r).version[k]);
   return n;
 }
 
@@ -514,23 +550,83 @@ void FaceGrid::add(Mesh::FaceHandle f, const std::array<int, 3>& corner, const V
 }
 
 void FaceGrid::add(BoxedFace b, const std::array<int, 3>& corner, int pool) {
-  const std::uint32_t version = next_version(b.face);  // older copies of the face are stale from now on
-  face_[b.face].corner = corner;
-  for_each_cell(b, [&](long c) {
-    // into a free slot of the cell's newest node, else a new node in front (cells are written
-    // by one caller at a time, whichever pool holds their nodes)
-    if (head_[c] >= 0) {
-      NodePool::Node& nd = node(head_[c]);
-      int k = 1;
-      while (k < NodePool::kSlots && nd.box[k].face >= 0) ++k;
-      if (k < NodePool::kSlots) {
-        nd.box[k] = b;
-        nd.version[k] = version;
-        return;
+  const int f = b.face;
+  const std::uint32_t version = next_version(f);  // older copies of the face are stale from now on
+  face_[f].corner = corner;
+  // The cells of the old box and of the new, each range [c0, c1] along each axis; a cell's
+  // index in a box's cells is its place in for_each_cell's order.
+  Track& t = track_[f];
+  const bool tracked = t.build == build_;
+  const int sh = shift_;
+  int o0[3], o1[3], n0[3], n1[3];
+  for (int a = 0; a < 3; ++a) {
+    o0[a] = t.lo[a] >> sh;
+    o1[a] = t.hi[a] >> sh;
+    n0[a] = b.lo[a] >> sh;
+    n1[a] = b.hi[a] >> sh;
+  }
+  const int onx = o1[0] - o0[0] + 1, ony = o1[1] - o0[1] + 1;
+  auto in_old = [&](int x, int y, int z) {
+    return x >= o0[0] && x <= o1[0] && y >= o0[1] && y <= o1[1] && z >= o0[2] && z <= o1[2];
+  };
+  auto in_new = [&](int x, int y, int z) {
+    return x >= n0[0] && x <= n1[0] && y >= n0[1] && y <= n1[1] && z >= n0[2] && z <= n1[2];
+  };
+  // The old copies: overwritten where the new box keeps their cell (below), taken out of
+  // the cells it leaves (a box no query overlaps; a node's slot is free again).
+  std::int32_t keep[kTracked];
+  for (int k = 0, x = o0[0], y = o0[1], z = o0[2]; k < kTracked; ++k) {
+    keep[k] = kNoCopy;
+    if (tracked && t.at[k] != kNoCopy) {
+      if (in_new(x, y, z)) keep[k] = t.at[k];
+      else take_out(t.at[k]);
+    }
+    // the next cell in for_each_cell's order
+    if (++x > o1[0]) {
+      x = o0[0];
+      if (++y > o1[1]) {
+        y = o0[1];
+        ++z;
       }
     }
-    head_[c] = (pool << kPoolShift) | pools_[pool].push(b, version, head_[c]);
+  }
+  for (int a = 0; a < 3; ++a) {
+    t.lo[a] = b.lo[a];
+    t.hi[a] = b.hi[a];
+  }
+  t.build = build_;
+  int j = 0;  // the cell's index in the new box's cells
+  for_each_cell_at(b, [&](long c, int x, int y, int z) {
+    // its index in the old box's cells
+    const int i = in_old(x, y, z) ? ((z - o0[2]) * ony + (y - o0[1])) * onx + (x - o0[0]) : kTracked;
+    std::int32_t at;
+    if (i < kTracked && keep[i] != kNoCopy) {
+      std::uint32_t* v;
+      copy_at(keep[i], &v) = b;
+      *v = version;
+      at = keep[i];
+    } else {
+      // into a free slot of the cell's newest node, else a new node in front (cells are written
+      // by one caller at a time, whichever pool holds their nodes)
+      int k = 0;
+      if (head_[c] >= 0) {
+        NodePool::Node& nd = node(head_[c]);
+        while (k < NodePool::kSlots && nd.box[k].face >= 0) ++k;
+        if (k < NodePool::kSlots) {
+          nd.box[k] = b;
+          nd.version[k] = version;
+        }
+      }
+      if (head_[c] < 0 || k == NodePool::kSlots) {
+        head_[c] = (pool << kPoolShift) | pools_[pool].push(b, version, head_[c]);
+        k = 0;
+      }
+      at = node_copy(head_[c], k);
+    }
+    if (j < kTracked) t.at[j] = at;
+    ++j;
   });
+  for (; j < kTracked; ++j) t.at[j] = kNoCopy;
 }
 
 bool ring_is_flat(const Vec3& v, const Vec3* ring, int n, double eps) {

@@ -135,7 +135,9 @@ class alignas(kCacheLine) NodePool {
   };
   static_assert(sizeof(Node) == 64, "a node is one cache line");
   static constexpr int kBlockBits = 12;
-  static constexpr int kRefBits = 27;  // a node's index in its pool (FaceGrid keeps the pool above)
+  // a node's index in its pool (FaceGrid keeps the pool above; a copy's place in a node, with
+  // it, fits an int: FaceGrid::node_copy)
+  static constexpr int kRefBits = 25;
   static constexpr int kMaxBlocks = 1 << (kRefBits - kBlockBits);
   NodePool() { blocks_.reserve(kMaxBlocks); }
   NodePool(const NodePool&) = delete;
@@ -200,8 +202,19 @@ class FaceGrid {
   // the face's half-edges from m.halfedge_handle(f), the first the to-vertex of that one. Valid
   // for a face reported by for_each_near (its copy is current).
   const std::array<int, 3>& corners(int f) const { return face_[f].corner; }
+  // Starts fetching what add and retire of face f read first (a caller that knows the faces
+  // it is about to change a while before: the records are cache misses on a large part).
+  void prefetch(int f) const {
+    if (f < static_cast<int>(face_.size())) {
+      __builtin_prefetch(&face_[f]);
+      __builtin_prefetch(&track_[f]);
+    }
+  }
   // Makes every copy of f stale (f was deleted).
-  void retire(Mesh::FaceHandle f) { next_version(f.idx()); }
+  void retire(Mesh::FaceHandle f) {
+    next_version(f.idx());
+    track_[f.idx()].build = 0;  // (its copies stay, stale)
+  }
   // The mesh was renumbered (compact_in_order): old face f is now face_map[f], or gone (-1),
   // and old vertex v is vertex_map[v]. Every copy follows its face; copies of faces that are
   // gone stay stale for good. The cells stay as they are.
@@ -210,6 +223,13 @@ class FaceGrid {
   // counted in cells of the lattice's size whatever the cells' (so the cells' size changes no
   // decision of the caller's).
   long added_since_build() const;
+  // The copies in the grid: current (of their face's version) and stale (an older version,
+  // left in their cell); free slots and copies taken out are not counted. For the tests, and
+  // for looking into a grid's state: it walks every cell.
+  struct Census {
+    long current = 0, stale = 0;
+  };
+  Census census() const;
   long faces_at_build() const { return faces_at_build_; }
   // The lattice position nearest to coordinate x along axis: a cell boundary when the grid was
   // built with coarsen 1 (callers that add side by side split the surface there, so that no cell
@@ -236,7 +256,10 @@ class FaceGrid {
     return std::atomic_ref<std::uint32_t>(const_cast<std::uint32_t&>(face_[f].version)).load(std::memory_order_relaxed);
   }
   std::uint32_t next_version(int f) {
-    if (f >= static_cast<int>(face_.size())) face_.resize(f + 4096);
+    if (f >= static_cast<int>(face_.size())) {
+      face_.resize(f + 4096);
+      track_.resize(f + 4096);
+    }
     std::atomic_ref<std::uint32_t> v(face_[f].version);
     const std::uint32_t n = v.load(std::memory_order_relaxed) + 1;
     v.store(n, std::memory_order_relaxed);
@@ -259,13 +282,18 @@ class FaceGrid {
   // fn writes memory, which they would be read again from.
   template <class Fn>
   void for_each_cell(const BoxedFace& b, Fn&& fn) const {
+    for_each_cell_at(b, [&](long c, int, int, int) { fn(c); });
+  }
+  // The same with the cell's position: fn(cell index, x, y, z).
+  template <class Fn>
+  void for_each_cell_at(const BoxedFace& b, Fn&& fn) const {
     const int sh = shift_;
     const int x0 = b.lo[0] >> sh, x1 = b.hi[0] >> sh, y0 = b.lo[1] >> sh, y1 = b.hi[1] >> sh;
     const int z0 = b.lo[2] >> sh, z1 = b.hi[2] >> sh;
     const long sx = stride_[0], sy = stride_[1], sz = stride_[2];
     for (int z = z0; z <= z1; ++z)
       for (int y = y0; y <= y1; ++y)
-        for (int x = x0; x <= x1; ++x) fn(x * sx + y * sy + z * sz);
+        for (int x = x0; x <= x1; ++x) fn(x * sx + y * sy + z * sz, x, y, z);
   }
   // Quanta of 1 / inv from origin, 0 .. qmax along each axis (quantize, lattice_copies).
   struct Quanta {
@@ -321,6 +349,48 @@ class FaceGrid {
     std::array<int, 3> corner = {-1, -1, -1};
   };
   std::vector<FaceRecord> face_;
+  // Per face: where the copies of its current box are, for the first kTracked of its cells in
+  // for_each_cell's order. A collapse moves a face's corners only a little, so most of its
+  // cells stay the same: add() writes the new copy over the old one there and takes the old
+  // copies out of the cells the new box leaves, rather than leaving stale copies behind for
+  // every query to walk past. (Fandisk's queries walked 21 overflow nodes each, a cache miss
+  // apiece, and 13 of their 62 copies were stale.) A face whose box spans more cells leaves the
+  // copies beyond those to go stale, as every copy did before.
+  // A location: an index into items_ (>= 0), or -1 - (node ref * 4 + slot) in a node; kNoCopy
+  // for none. Valid only when `build` is this grid's build (build_), so a build need not touch
+  // the tracks of faces it does not index.
+  static constexpr int kTracked = 4;
+  static constexpr std::int32_t kNoCopy = std::numeric_limits<std::int32_t>::min();
+  struct Track {
+    std::int16_t lo[3] = {}, hi[3] = {};  // the box of its copies
+    std::uint32_t build = 0;              // the build it belongs to (0: none)
+    std::int32_t at[kTracked] = {kNoCopy, kNoCopy, kNoCopy, kNoCopy};
+  };
+  static_assert(sizeof(Track) == 32, "two tracks to a cache line");
+  std::vector<Track> track_;
+  std::uint32_t build_ = 0;  // builds so far
+  static std::int32_t node_copy(int ref, int slot) { return -1 - (ref * 4 + slot); }
+  // The copy at location `at` (not kNoCopy) and its version.
+  BoxedFace& copy_at(std::int32_t at, std::uint32_t** version) {
+    if (at >= 0) {
+      *version = &item_version_[at];
+      return items_[at];
+    }
+    const int c = -1 - at;
+    NodePool::Node& nd = node(c >> 2);
+    *version = &nd.version[c & 3];
+    return nd.box[c & 3];
+  }
+  // Takes the copy at `at` out of its cell: a box no query overlaps (a node's slot is free again).
+  void take_out(std::int32_t at) {
+    std::uint32_t* unused;
+    BoxedFace& b = copy_at(at, &unused);
+    if (at < 0) b.face = -1;
+    for (int k = 0; k < 3; ++k) {
+      b.lo[k] = 32767;
+      b.hi[k] = -32768;
+    }
+  }
   NodePool pools_[kPools];                 // overflow nodes, by the pool their adder used
 };
 

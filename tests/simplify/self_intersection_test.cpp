@@ -260,6 +260,77 @@ TEST(FaceGrid, FollowsChangedAndRetiredFaces) {
   EXPECT_EQ(twice, 0);
 }
 
+// Faces moved again and again, as the passes move them: each add() puts the new copy over the
+// old one in the cells the face keeps and takes the old copies out of the cells it leaves
+// (FaceGrid's tracks). The queries find every face where it is now, once, through moves that
+// cross cell boundaries, retires, a rebuild in between, and pools side by side; and the moves
+// leave few stale copies behind.
+TEST(FaceGrid, MovesFacesInPlaceThroughManyChanges) {
+  for (int coarsen : {1, 2}) {
+    GridCase g(0, coarsen);
+    Mesh& m = g.s.mesh;
+    std::mt19937 rng(5 + coarsen);
+    std::uniform_real_distribution<double> offset(-0.25, 0.25);
+    long adds = 0, twice = 0;
+    // (moved points stay inside the part's box, the grid's: beyond it boxes are clamped to its
+    // ends, where the check's slack does not hold)
+    Vec3 lo(INFINITY, INFINITY, INFINITY), hi(-INFINITY, -INFINITY, -INFINITY);
+    for (auto v : m.vertices()) {
+      lo.minimize(m.point(v));
+      hi.maximize(m.point(v));
+    }
+    auto face_box = [&](Mesh::FaceHandle f) {
+      auto it = m.cfv_begin(f);
+      const Vec3 a = m.point(*it++), b = m.point(*it++), c = m.point(*it);
+      return box_of(a, b, c);
+    };
+    for (int round = 0; round < 12; ++round) {
+      if (round == 6) {
+        // a rebuild indexes every face of the mesh again, the retired ones too (where their
+        // corners have gone since)
+        g.grid.build(m, 2 * static_cast<long>(m.n_faces()) + 4096, 1, nullptr, coarsen);
+        g.gone.assign(g.gone.size(), false);
+        for (auto f : m.faces()) g.box[f.idx()] = face_box(f);
+      }
+      // every 9th vertex moves by up to 0.6 cells along each axis; its faces are added again
+      for (int i = round % 9; i < static_cast<int>(m.n_vertices()); i += 9) {
+        const Mesh::VertexHandle v(i);
+        Vec3 p = m.point(v) + Vec3(offset(rng), offset(rng), offset(rng)) * g.grid.cell();
+        p.maximize(lo);
+        p.minimize(hi);
+        m.set_point(v, p);
+        for (auto f : m.vf_range(v)) {
+          if (g.gone[f.idx()]) continue;
+          g.grid.add(m, f, 1 + (i / 9) % 3);
+          g.box[f.idx()] = face_box(f);
+          ++adds;
+        }
+      }
+      // and a few faces go
+      for (int f = round; f < static_cast<int>(m.n_faces()); f += 97)
+        if (!g.gone[f]) {
+          g.grid.retire(Mesh::FaceHandle(f));
+          g.gone[f] = true;
+        }
+      std::uniform_int_distribution<int> vertex(0, static_cast<int>(m.n_vertices()) - 1);
+      for (int q = 0; q < 60; ++q) {
+        const Vec3 c = m.point(Mesh::VertexHandle(vertex(rng)));
+        const Vec3 half = Vec3(1, 1.5, 2) * g.grid.cell();
+        g.check(c - half, c + half, &twice);
+      }
+    }
+    EXPECT_EQ(twice, 0) << "coarsen " << coarsen;
+    EXPECT_GT(adds, 30000) << "coarsen " << coarsen;
+    // Stale copies: those of faces beyond the tracked cells, and of the retired faces. Without
+    // the tracks every add leaves all the old ones: 101,220 and 60,718 here (coarsen 1, 2).
+    const FaceGrid::Census n = g.grid.census();
+    long live = 0;
+    for (bool gone : g.gone) live += gone ? 0 : 1;
+    EXPECT_GE(n.current, live) << "coarsen " << coarsen;
+    EXPECT_LT(n.stale, adds * (coarsen == 1 ? 0.5 : 0.2)) << "coarsen " << coarsen << ": " << adds << " adds";
+  }
+}
+
 // Boxes in quanta are rounded outward: boxes that touch or overlap still overlap in quanta,
 // inside the grid, beyond its ends, and on the cell boundaries where rounding decides.
 TEST(FaceGrid, QuantizedBoxesKeepEveryOverlap) {
