@@ -92,7 +92,10 @@ struct PassState {
     }
     return grid;
   }
-  static constexpr int kCoarsenAlone = 2;  // (3 walked more faces per query than it saved on cells)
+  // (2 until the grid tracked its faces' copies: 3 walked more faces per query than it saved
+  // on cells while stale copies filled them; since, 3 took fandisk x 0.987 of 2's time on one
+  // thread and x 0.962 on two, 4 x 1.03 of 3's)
+  static constexpr int kCoarsenAlone = 3;
 };
 
 // The books of one stretch of the apply phase: the whole pass, or one of the slabs of the
