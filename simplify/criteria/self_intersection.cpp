@@ -10,6 +10,7 @@
 #include "simplify/criteria/self_intersection.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 
@@ -846,14 +847,43 @@ bool new_faces_intersect(const Mesh& m, const FaceGrid& grid, const std::vector<
     hi.maximize(thi);
   }
   const int rv = removed.idx();
+  // The faces left out at once: those with a corner at the removed vertex (the faces the new
+  // ones replace), or at a ring vertex whose fan is clear. Up to 8 such vertices (most rings)
+  // sit in two SSE2 registers, compared with the three corners at once: which faces have one
+  // is unpredictable, and the loop over the ring with an early exit mispredicted.
+  auto left_out_slowly = [&](const std::array<int, 3>& corner) {
+    if (int(corner[0] == rv) | int(corner[1] == rv) | int(corner[2] == rv)) return true;
+    return fan_bits && (on_clear_fan(corner[0]) || on_clear_fan(corner[1]) || on_clear_fan(corner[2]));
+  };
+#ifdef __SSE2__
+  const bool few_left_out = 1 + std::popcount(fans) <= 8;
+  __m128i out_lo = _mm_setzero_si128(), out_hi = out_lo;
+  if (few_left_out) {
+    int ids[8] = {rv, -2, -2, -2, -2, -2, -2, -2};  // (-2: no vertex)
+    for (int k = 0, at = 1; k < n_ring; ++k)
+      if ((fans >> k) & 1) ids[at++] = ring[k];
+    out_lo = _mm_loadu_si128(reinterpret_cast<const __m128i*>(ids));
+    out_hi = _mm_loadu_si128(reinterpret_cast<const __m128i*>(ids + 4));
+  }
+  auto left_out = [&](const std::array<int, 3>& corner) {
+    if (!few_left_out) return left_out_slowly(corner);
+    __m128i any = _mm_setzero_si128();
+    for (int c = 0; c < 3; ++c) {
+      const __m128i v = _mm_set1_epi32(corner[c]);
+      any = _mm_or_si128(any, _mm_or_si128(_mm_cmpeq_epi32(out_lo, v), _mm_cmpeq_epi32(out_hi, v)));
+    }
+    return _mm_movemask_epi8(any) != 0;
+  };
+#else
+  auto left_out = left_out_slowly;
+#endif
   bool hit = false;
   grid.for_each_near(lo, hi, [&](const BoxedFace& bf) {
     // The face's corners as the grid keeps them with its version (a current copy: the face is
-    // live and has these corners; a deleted face's copies are all stale). The faces around the
-    // removed vertex are the ones the new faces replace: left before reading any position.
+    // live and has these corners; a deleted face's copies are all stale), read before any
+    // position.
     const std::array<int, 3>& corner = grid.corners(bf.face);
-    if (int(corner[0] == rv) | int(corner[1] == rv) | int(corner[2] == rv)) return false;
-    if (fan_bits && (on_clear_fan(corner[0]) || on_clear_fan(corner[1]) || on_clear_fan(corner[2]))) return false;
+    if (left_out(corner)) return false;
     // The new faces whose boxes the face's copy overlaps, in quanta (a quantum more than the
     // exact boxes at most: a pair that is not near enough for a conflict takes a test more,
     // with the same answer). The face's corners are read only for those. On a whole patch no
