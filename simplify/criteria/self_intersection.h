@@ -1,7 +1,8 @@
 // self_intersection.h: would the new faces of a vertex removal cut the surface? (issue 2,
 // "a self-intersection test of the new faces against nearby faces"). Nearby faces come from a
-// uniform grid built once per pass; faces changed during the pass are added to per-cell
-// overflow lists, so every query sees the current surface. The test is conservative: faces
+// uniform grid, rebuilt when the surface has changed enough; a face changed since is written
+// over its old copies in the cells it keeps and added to per-cell overflow lists in the cells
+// it enters, so every query sees the current surface. The test is conservative: faces
 // closer than a small tolerance count as intersecting, so the exact check in the tests
 // (CGAL) never finds what this one let through. Thin walls closer than twice the zone radius
 // are exactly where it fires.
