@@ -76,6 +76,8 @@ struct BoxedFace {
   int face;
   std::int16_t lo[3], hi[3];
 };
+// A free slot: no face, and a box that no query overlaps (lo above every quantum, hi below).
+constexpr BoxedFace kFreeSlot = {-1, {32767, 32767, 32767}, {-32768, -32768, -32768}};
 static_assert(sizeof(BoxedFace) == 16, "for_each_near reads a copy as one 16-byte vector");
 
 // Does a stored copy's box overlap box q (both in quanta), and start at or above `from` along
@@ -130,7 +132,7 @@ class alignas(kCacheLine) NodePool {
  public:
   static constexpr int kSlots = 3;
   struct alignas(64) Node {
-    BoxedFace box[kSlots];  // an unused slot has face -1 and an empty box (no query takes it)
+    BoxedFace box[kSlots];  // an unused slot is kFreeSlot (no query takes it)
     std::uint32_t version[kSlots];
     int next;  // node ref, -1 = none
   };
@@ -152,7 +154,7 @@ class alignas(kCacheLine) NodePool {
     n.box[0] = b;
     n.version[0] = version;
     for (int s = 1; s < kSlots; ++s) {
-      n.box[s] = {-1, {32767, 32767, 32767}, {-32768, -32768, -32768}};
+      n.box[s] = kFreeSlot;
       n.version[s] = 0;
     }
     n.next = next;
@@ -382,15 +384,14 @@ class FaceGrid {
     *version = &nd.version[c & 3];
     return nd.box[c & 3];
   }
-  // Takes the copy at `at` out of its cell: a box no query overlaps (a node's slot is free again).
+  // Takes the copy at `at` out of its cell: a node's slot is free again; a static copy gets the
+  // free slot's box and keeps its face id (rename maps every static copy's face).
   void take_out(std::int32_t at) {
     std::uint32_t* unused;
     BoxedFace& b = copy_at(at, &unused);
-    if (at < 0) b.face = -1;
-    for (int k = 0; k < 3; ++k) {
-      b.lo[k] = 32767;
-      b.hi[k] = -32768;
-    }
+    const int face = at < 0 ? kFreeSlot.face : b.face;
+    b = kFreeSlot;
+    b.face = face;
   }
   NodePool pools_[kPools];                 // overflow nodes, by the pool their adder used
 };
