@@ -17,6 +17,14 @@
 //                     runs within seconds, so the machine's drift over minutes, which moves
 //                     the separate medians above by several percent, cancels in the ratio.
 //                     Its own wall time means nothing (it holds all the rounds).
+//   <part>/vs_meshopt ours on all threads and meshopt_simplify in pairs, one after the other
+//                     (ours first in even rounds), FEAPREP_BENCH_PEER_PAIRS rounds (default 41
+//                     on fandisk, 5 on the large part) in one repetition: counters
+//                     ours_over_meshopt (median over the rounds of t_ours / t_meshopt; issue 2's
+//                     target on fandisk is at most 4) with its quartiles, min and max, the
+//                     rounds at most 4 (at_most_4), and the two medians. As with ocl_vs_cpu, a
+//                     pair runs within tens of milliseconds on fandisk, so the neighbours' load,
+//                     which moves from minute to minute, weighs on both of its runs.
 //   <part>/meshopt    meshopt_simplify
 //   <part>/openmesh   OpenMesh Decimater (fandisk only: tens of seconds there)
 //   <part>/vtk        vtkDecimatePro
@@ -27,8 +35,10 @@
 // Counters, every method: faces_in, faces_out, vertices_out, outside_zone (original
 // vertices farther than the zone from the result, CGAL AABB tree, peers.h) and
 // max_zone_ratio (largest distance / zone). Ours adds passes, threads_used, max_zone_use
-// (its own bookkeeping, to compare with max_zone_ratio) and the phase times t_select,
-// t_gather, t_kernels, t_apply, t_general, t_total (seconds).
+// (its own bookkeeping, to compare with max_zone_ratio), the phase times t_select,
+// t_gather, t_kernels, t_apply, t_general, t_total (seconds), and, for a run in parts, each
+// part's phases summed (t_part0, t_part1, ...: how evenly the cut shares the work) and the
+// whole surface's passes after them (t_whole).
 //
 // Inputs: FEAPREP_FANDISK, else tests/data/parts/fandisk.obj, else ../shared/data/fandisk.obj;
 // FEAPREP_LARGE_PART, else ../shared/data/bracket_large.stl (paths relative to the source
@@ -38,6 +48,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -221,6 +232,15 @@ void bm_ours(benchmark::State& state, std::string path, std::string backend_kind
     state.counters["parts"] = sum.parts;
     state.counters["passes_in_parts"] = sum.passes_in_parts;
     state.counters["t_parts"] = sum.t_parts;
+    // each part's phases, summed over its passes: how evenly the cut shares the work
+    std::vector<double> t_part(sum.parts, 0.0);
+    for (const feaprep::PassRecord& p : sum.pass_log)
+      if (p.part >= 0 && p.part < sum.parts) t_part[p.part] += p.t_select + p.t_gather + p.t_kernels + p.t_apply;
+    for (int p = 0; p < sum.parts; ++p) state.counters["t_part" + std::to_string(p)] = t_part[p];
+    double t_whole = 0;  // the passes over the whole surface (after the parts, if any)
+    for (const feaprep::PassRecord& p : sum.pass_log)
+      if (p.part < 0) t_whole += p.t_select + p.t_gather + p.t_kernels + p.t_apply;
+    state.counters["t_whole"] = t_whole;
     if (sum.faces_out != static_cast<long>(state.counters["faces_out"]))
       skip(state, "ours: summary faces_out " + std::to_string(sum.faces_out) +
                       " differs from the surface's " +
@@ -280,6 +300,62 @@ void bm_paired(benchmark::State& state, std::string path, int threads) {
   }
 }
 
+// The q-quantile of v (0 <= q <= 1), linear between order statistics.
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const double at = q * static_cast<double>(v.size() - 1);
+  const size_t i = static_cast<size_t>(at);
+  return i + 1 < v.size() ? v[i] + (at - static_cast<double>(i)) * (v[i + 1] - v[i]) : v[i];
+}
+
+void bm_vs_peer(benchmark::State& state, std::string path, int threads, int default_rounds,
+                std::function<std::unique_ptr<Peer>()> make) {
+  try {
+    const Part& part = load_part(path);
+    const feaprep::SimplifyOptions o = our_options(threads);
+    const auto radii = our_radii(part, o);
+    auto backend = our_backend(state, "cpu", o.threads);
+    if (!backend) return;
+    auto peer = make();
+    const int rounds = std::max(1, env_int("FEAPREP_BENCH_PEER_PAIRS", default_rounds));
+    std::vector<double> t_ours, t_peer, ratio;
+    long faces = 0;
+    for (auto _ : state) {
+      for (int r = 0; r < rounds; ++r) {
+        for (int i = 0; i < 2; ++i) {
+          if ((i == 0) == (r % 2 == 0)) {  // ours
+            feaprep::Surface s;
+            feaprep::build_surface(part.soup, &s);
+            const feaprep::SimplifySummary sum = feaprep::simplify(&s, radii, o, backend.get());
+            t_ours.push_back(sum.t_total);
+            faces = sum.faces_out;
+          } else {
+            peer->prepare(part.soup);
+            const auto t0 = std::chrono::steady_clock::now();
+            peer->run(part.zone);
+            t_peer.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+          }
+        }
+        ratio.push_back(t_ours.back() / t_peer.back());
+      }
+    }
+    state.counters["faces_out"] = static_cast<double>(faces);
+    state.counters["peer_faces_out"] = static_cast<double>(peer->faces_out());
+    state.counters["rounds"] = rounds;
+    state.counters["ours_over_meshopt"] = median(ratio);
+    state.counters["ours_over_meshopt_q1"] = quantile(ratio, 0.25);
+    state.counters["ours_over_meshopt_q3"] = quantile(ratio, 0.75);
+    state.counters["ours_over_meshopt_min"] = *std::min_element(ratio.begin(), ratio.end());
+    state.counters["ours_over_meshopt_max"] = *std::max_element(ratio.begin(), ratio.end());
+    state.counters["at_most_4"] = static_cast<double>(std::count_if(ratio.begin(), ratio.end(), [](double x) { return x <= 4; }));
+    state.counters["t_ours"] = median(t_ours);
+    state.counters["t_meshopt"] = median(t_peer);
+  } catch (const std::exception& e) {
+    skip(state, std::string("vs_meshopt: ") + e.what());
+  }
+}
+
 void bm_peer(benchmark::State& state, std::string path,
              std::function<std::unique_ptr<Peer>()> make) {
   try {
@@ -312,6 +388,15 @@ void register_part(const std::string& label, const std::string& path, bool with_
   add(label + "/ours_ocl", reps, [path, threads](benchmark::State& st) { bm_ours(st, path, "opencl", threads); });
   benchmark::RegisterBenchmark((label + "/ocl_vs_cpu").c_str(),
                                [path, threads](benchmark::State& st) { bm_paired(st, path, threads); })
+      ->Iterations(1)
+      ->Repetitions(1)
+      ->UseRealTime()
+      ->Unit(benchmark::kMillisecond);
+  const int peer_pairs = with_openmesh ? 41 : 5;  // (fandisk: 41 pairs in about 1.5 s)
+  benchmark::RegisterBenchmark((label + "/vs_meshopt").c_str(),
+                               [path, threads, peer_pairs](benchmark::State& st) {
+                                 bm_vs_peer(st, path, threads, peer_pairs, feaprep::bench::make_meshopt_peer);
+                               })
       ->Iterations(1)
       ->Repetitions(1)
       ->UseRealTime()

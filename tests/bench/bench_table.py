@@ -9,8 +9,9 @@ outside the zone, largest distance / zone, and the wall time divided by that of 
 and of vtkDecimatePro on the same part (x 1.00 = as fast; above 1 = slower). A second table
 gives our phase times (seconds, medians), a third the OpenCL backend against the CPU reference,
 from the medians and from the paired rounds of <part>/ocl_vs_cpu (each round runs both, one
-right after the other, so the machine's drift cancels in the ratio). Skipped benchmarks are
-listed with their message.
+right after the other, so the machine's drift cancels in the ratio), a fourth ours against
+meshoptimizer in the paired rounds of <part>/vs_meshopt. Skipped benchmarks are listed with
+their message.
 """
 import json
 import sys
@@ -114,6 +115,18 @@ def table(context, rows, errors, markdown):
                   f"x {r.get('cpu_over_ocl_min', float('nan')):.3f}", f"x {r.get('cpu_over_ocl_max', float('nan')):.3f}",
                   fmt_time(r.get("t_cpu", float("nan"))), fmt_time(r.get("t_ocl", float("nan")))] for p, r in paired]
         out += render(head3, body3, markdown)
+    vs_peer = [(p, rows[(p, "vs_meshopt")]) for p in parts if (p, "vs_meshopt") in rows]
+    if vs_peer:
+        out.append("")
+        head4 = ["part", "pairs", "ours / meshopt (median of pairs)", "quartiles", "min", "max", "pairs at most x 4",
+                 "ours, all threads (median)", "meshopt (median)"]
+        nan = float("nan")
+        body4 = [[p, f"{int(round(r.get('rounds', 0)))}", f"x {r.get('ours_over_meshopt', nan):.3f}",
+                  f"x {r.get('ours_over_meshopt_q1', nan):.3f} - {r.get('ours_over_meshopt_q3', nan):.3f}",
+                  f"x {r.get('ours_over_meshopt_min', nan):.3f}", f"x {r.get('ours_over_meshopt_max', nan):.3f}",
+                  f"{int(round(r.get('at_most_4', 0)))}", fmt_time(r.get("t_ours", nan)),
+                  fmt_time(r.get("t_meshopt", nan))] for p, r in vs_peer]
+        out += render(head4, body4, markdown)
     if errors:
         out.append("")
         for part, m, msg in errors:
