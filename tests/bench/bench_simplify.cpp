@@ -232,14 +232,16 @@ void bm_ours(benchmark::State& state, std::string path, std::string backend_kind
     state.counters["parts"] = sum.parts;
     state.counters["passes_in_parts"] = sum.passes_in_parts;
     state.counters["t_parts"] = sum.t_parts;
-    // each part's phases, summed over its passes: how evenly the cut shares the work
+    // each part's phases, summed over its passes (how evenly the cut shares the work), and the
+    // passes over the whole surface after the parts
     std::vector<double> t_part(sum.parts, 0.0);
-    for (const feaprep::PassRecord& p : sum.pass_log)
-      if (p.part >= 0 && p.part < sum.parts) t_part[p.part] += p.t_select + p.t_gather + p.t_kernels + p.t_apply;
+    double t_whole = 0;
+    for (const feaprep::PassRecord& p : sum.pass_log) {
+      const double t = p.t_select + p.t_gather + p.t_kernels + p.t_apply;
+      if (p.part < 0) t_whole += t;
+      else if (p.part < sum.parts) t_part[p.part] += t;
+    }
     for (int p = 0; p < sum.parts; ++p) state.counters["t_part" + std::to_string(p)] = t_part[p];
-    double t_whole = 0;  // the passes over the whole surface (after the parts, if any)
-    for (const feaprep::PassRecord& p : sum.pass_log)
-      if (p.part < 0) t_whole += p.t_select + p.t_gather + p.t_kernels + p.t_apply;
     state.counters["t_whole"] = t_whole;
     if (sum.faces_out != static_cast<long>(state.counters["faces_out"]))
       skip(state, "ours: summary faces_out " + std::to_string(sum.faces_out) +
@@ -380,27 +382,25 @@ void add(const std::string& name, int reps, std::function<void(benchmark::State&
       ->Unit(benchmark::kMillisecond);
 }
 
+// A benchmark that runs its own rounds in one repetition (the paired ones).
+void add_once(const std::string& name, std::function<void(benchmark::State&)> fn) {
+  benchmark::RegisterBenchmark(name.c_str(), [fn](benchmark::State& st) { fn(st); })
+      ->Iterations(1)
+      ->Repetitions(1)
+      ->UseRealTime()
+      ->Unit(benchmark::kMillisecond);
+}
+
 void register_part(const std::string& label, const std::string& path, bool with_openmesh,
-                   int reps, int slow_reps) {
+                   int reps, int slow_reps, int peer_pairs) {
   const int threads = env_int("FEAPREP_BENCH_THREADS", 0);
   add(label + "/ours", reps, [path, threads](benchmark::State& st) { bm_ours(st, path, "cpu", threads); });
   add(label + "/ours_1t", reps, [path](benchmark::State& st) { bm_ours(st, path, "cpu", 1); });
   add(label + "/ours_ocl", reps, [path, threads](benchmark::State& st) { bm_ours(st, path, "opencl", threads); });
-  benchmark::RegisterBenchmark((label + "/ocl_vs_cpu").c_str(),
-                               [path, threads](benchmark::State& st) { bm_paired(st, path, threads); })
-      ->Iterations(1)
-      ->Repetitions(1)
-      ->UseRealTime()
-      ->Unit(benchmark::kMillisecond);
-  const int peer_pairs = with_openmesh ? 41 : 5;  // (fandisk: 41 pairs in about 1.5 s)
-  benchmark::RegisterBenchmark((label + "/vs_meshopt").c_str(),
-                               [path, threads, peer_pairs](benchmark::State& st) {
-                                 bm_vs_peer(st, path, threads, peer_pairs, feaprep::bench::make_meshopt_peer);
-                               })
-      ->Iterations(1)
-      ->Repetitions(1)
-      ->UseRealTime()
-      ->Unit(benchmark::kMillisecond);
+  add_once(label + "/ocl_vs_cpu", [path, threads](benchmark::State& st) { bm_paired(st, path, threads); });
+  add_once(label + "/vs_meshopt", [path, threads, peer_pairs](benchmark::State& st) {
+    bm_vs_peer(st, path, threads, peer_pairs, feaprep::bench::make_meshopt_peer);
+  });
   add(label + "/meshopt", reps, [path](benchmark::State& st) {
     bm_peer(st, path, feaprep::bench::make_meshopt_peer);
   });
@@ -446,8 +446,9 @@ int main(int argc, char** argv) {
 
   // Fast methods 5 repetitions, the slow ones (OpenMesh ~20-30 s, vtk ~13-19 s on the large
   // part) 3.
-  if (!fandisk.empty()) register_part("fandisk", fandisk, /*with_openmesh=*/true, 5, 3);
-  if (!large.empty()) register_part("large", large, /*with_openmesh=*/false, 3, 3);
+  // Pairs against meshoptimizer: 41 on fandisk (about 1.5 s), 5 on the large part (about 30 s).
+  if (!fandisk.empty()) register_part("fandisk", fandisk, /*with_openmesh=*/true, 5, 3, 41);
+  if (!large.empty()) register_part("large", large, /*with_openmesh=*/false, 3, 3, 5);
 
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
